@@ -19,6 +19,9 @@ DEFAULT_REGION: tuple[tuple[float, float], ...] = ((0.0, 0.0), (100.0, 0.0), (10
                                                    (0.0, 100.0))
 
 
+#: Reception models of :class:`RadioConfig` (see its ``reception`` attribute).
+RECEPTION_MODELS = ("measured", "disk")
+
 #: The CC2420's highest output power, dBm: the default ceiling of the drone's power control.
 MAX_DRONE_POWER_DBM = 0.0
 
@@ -43,6 +46,12 @@ class RadioConfig:
         default is sqrt(3); pass 3.0 to read it as a standard deviation.
     two_slope : use the standard's two-slope form (free space, 40.2 + 20 log10 d, up to
         8 m) instead of eq. 12 at all distances.
+    reception : who hears a transmission. ``"measured"`` (default): a receiver hears it
+        iff the RSS it measures (the same shadowed draw from which it reports its
+        distance) is at least the sensitivity, so the set of hearers tells a planner
+        nothing that the reported distances do not. ``"disk"``: iff the noise-free RSS
+        is, i.e. iff the true distance is within range (the paper's implicit model; a
+        planner can read true distances from who hears, see docs/assumptions.md).
     """
 
     tx_power_dbm: float = -25.0
@@ -52,8 +61,11 @@ class RadioConfig:
     exponent: float = 3.3
     sigma_db: float = math.sqrt(3.0)
     two_slope: bool = False
+    reception: str = "measured"
 
     def __post_init__(self) -> None:
+        _require(self.reception in RECEPTION_MODELS,
+                 f"reception={self.reception!r} is unknown; use 'measured' or 'disk'")
         _require(self.sigma_db >= 0, f"sigma_db={self.sigma_db} must be >= 0 dB")
         _require(self.exponent > 0, f"exponent={self.exponent} must be > 0")
         _require(self.ref_distance_m > 0, "ref_distance_m must be > 0 m")

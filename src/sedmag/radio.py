@@ -1,12 +1,16 @@
 """Radio model: IEEE 802.15.4 Annex E path loss (paper eq. 12) with log-normal shadowing.
 
-Reception is a disk model: a receiver hears a transmitter iff the noise-free received
-power is at least the sensitivity, i.e. iff the distance is within the range that the
-transmit power buys. Shadowing perturbs only the *measured* RSS, from which the receiver
-estimates distance by inverting the same law. Because the law is logarithmic, the
-estimate does not depend on the transmit power (which the beacon carries): it is the
-true distance times ``10**(-X / (10 n))`` with ``X ~ N(0, sigma)``, a multiplicative
-error of about 12 % at sigma = sqrt(3) dB.
+Shadowing perturbs the *measured* RSS, from which the receiver estimates distance by
+inverting the same law. Because the law is logarithmic, the estimate does not depend on
+the transmit power (which the beacon carries): it is the true distance times
+``10**(-X / (10 n))`` with ``X ~ N(0, sigma)``, a multiplicative error of about 12 % at
+sigma = sqrt(3) dB.
+
+Reception (``RadioConfig.reception``): under ``"measured"`` (default) a receiver hears a
+transmission whose range is ``R`` iff its measured RSS meets the sensitivity, which is
+exactly iff its distance *estimate* is at most ``R`` (:func:`hears`); under ``"disk"``
+iff the true distance is. The simulator draws the shadowing only for receivers within
+:func:`candidate_range` (beyond it the chance of hearing is below ``Phi(-6)``, 1e-9).
 """
 
 from __future__ import annotations
@@ -24,7 +28,14 @@ __all__ = [
     "measure_distance",
     "slant_to_ground",
     "ground_to_slant",
+    "hears",
+    "candidate_range",
+    "RECEPTION_TAIL_SIGMAS",
 ]
+
+#: Receivers farther than the range plus this many shadowing sigmas of path loss are
+#: never drawn: their chance of hearing, ``Phi(-6)``, is about 1e-9.
+RECEPTION_TAIL_SIGMAS = 6.0
 
 _FREE_SPACE_1M_DB = 40.2  # Annex E two-slope form: 40.2 + 20 log10(d) up to 8 m
 
@@ -96,3 +107,28 @@ def ground_to_slant(ground_m: np.ndarray | float, altitude_m: float) -> np.ndarr
     """Slant distance (m) from a drone at ``altitude_m`` (m) to a point ``ground_m`` away."""
     g = np.asarray(ground_m, dtype=float)
     return np.sqrt(g * g + altitude_m * altitude_m)
+
+
+def hears(measured_m: np.ndarray, true_m: np.ndarray, range_m: float,
+          radio: RadioConfig) -> np.ndarray:
+    """Which receivers hear a transmission of slant range ``range_m`` (m).
+
+    ``measured_m`` are the receivers' RSS-estimated slant distances (m), ``true_m`` the
+    true ones (m). Under ``"measured"`` reception a receiver hears iff its measured RSS
+    is at least the sensitivity, which is iff ``measured_m <= range_m`` (the estimate
+    inverts the same path-loss law); under ``"disk"`` iff ``true_m <= range_m``.
+    """
+    if radio.reception == "disk":
+        return np.asarray(true_m) <= range_m
+    return np.asarray(measured_m) <= range_m
+
+
+def candidate_range(range_m: float, radio: RadioConfig) -> float:
+    """Largest true slant distance (m) at which a transmission of range ``range_m`` (m)
+    can be heard with a chance above ``Phi(-RECEPTION_TAIL_SIGMAS)``: ``range_m`` itself
+    for disk reception or no shadowing."""
+    if radio.reception == "disk" or radio.sigma_db == 0:
+        return float(range_m)
+    margin = RECEPTION_TAIL_SIGMAS * radio.sigma_db
+    with np.errstate(over="ignore"):  # a huge sigma reaches everyone: inf is the answer
+        return float(_inverse_path_loss(path_loss_db(range_m, radio) + margin, radio))

@@ -43,7 +43,7 @@ from sedmag.protocol import (
     Planner,
     RequestEstimates,
 )
-from sedmag.radio import measure_distance, slant_to_ground
+from sedmag.radio import candidate_range, hears, measure_distance, slant_to_ground
 from sedmag.regions import grid_sectors, make_region, vertices
 from sedmag.results import DroneStats, MissionResult, TraceRow, summarize_errors
 
@@ -65,6 +65,8 @@ class World:
                  rng: np.random.Generator) -> None:
         self._truth = deployment.positions
         self._tree = cKDTree(self._truth)
+        lo, hi = self._truth.min(axis=0), self._truth.max(axis=0)
+        self._centre, self._half_diagonal = (lo + hi) / 2.0, float(np.hypot(*(hi - lo))) / 2.0
         self._scenario = scenario
         self._rng = rng
         self._h = scenario.drone.altitude_m
@@ -102,12 +104,18 @@ class World:
 
     def beacon(self, position: tuple[float, float], range_m: float) -> BeaconHeard:
         """Broadcast from ground point ``position`` (m) with slant range ``range_m`` (m)."""
-        ground_range = math.sqrt(max(range_m * range_m - self._h * self._h, 0.0))
-        hearers = np.asarray(self._tree.query_ball_point(position, ground_range,
-                                                         return_sorted=True), dtype=np.int64)
-        true_slant = np.sqrt(((self._truth[hearers] - position) ** 2).sum(axis=1)
+        radio = self._scenario.radio
+        # every sensor lies within `farthest` of the beacon: a wider query finds no more
+        farthest = math.dist(position, self._centre) + self._half_diagonal + 1.0
+        reach = min(float(slant_to_ground(candidate_range(range_m, radio), self._h)),
+                    farthest)
+        near = np.asarray(self._tree.query_ball_point(position, reach, return_sorted=True),
+                          dtype=np.int64)
+        true_slant = np.sqrt(((self._truth[near] - position) ** 2).sum(axis=1)
                              + self._h * self._h)
-        measured = measure_distance(true_slant, self._scenario.radio, self._rng)
+        measured = measure_distance(true_slant, radio, self._rng)
+        heard = hears(measured, true_slant, range_m, radio)
+        hearers, measured = near[heard], measured[heard]
         self._record(hearers, position, measured)
         newly = self._localize_ready(hearers)
         self._stale[hearers[self.localized[hearers]]] = True
