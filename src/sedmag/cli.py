@@ -118,6 +118,9 @@ def planners() -> None:
               help="Shadowing standard deviation, dB.")
 @click.option("--altitude", "altitude_m", type=float, default=1.0, show_default=True,
               help="Drone altitude, m.")
+@click.option("--reception", type=click.Choice(["measured", "disk"]), default="measured",
+              show_default=True,
+              help="Who hears a beacon: 'measured' RSS >= sensitivity, or the ideal 'disk'.")
 @click.option("--min-beacons", type=int, default=3, show_default=True,
               help="Beacons a sensor needs before it localizes (3 or more).")
 @click.option("-o", "--option", "planner_options", multiple=True, metavar="KEY=VALUE",
@@ -132,7 +135,7 @@ def planners() -> None:
 def run(planner_name: str, sensors: int, density: float | None, drones: int, seed: int,
         deployment: str | None, layout: str, region_size: float | None,
         region_text: str | None, sigma_db: float,
-        altitude_m: float, min_beacons: int, planner_options: tuple[str, ...],
+        altitude_m: float, reception: str, min_beacons: int, planner_options: tuple[str, ...],
         json_path: str | None, trace_path: str | None, plot_path: str | None,
         quiet: bool) -> None:
     """Run one mission and report its metrics."""
@@ -154,7 +157,7 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
     scenario = Scenario(
         sensors=sensors, density_per_m2=density, region=region, layout=layout,
         deployment_file=deployment,
-        drones=drones, radio=RadioConfig(sigma_db=sigma_db),
+        drones=drones, radio=RadioConfig(sigma_db=sigma_db, reception=reception),
         drone=DroneConfig(altitude_m=altitude_m),
         localization=LocalizationConfig(min_beacons=min_beacons))
     result = run_mission(scenario, planner, seed=seed)
@@ -183,6 +186,9 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
 @click.option("--workers", type=int, default=2, show_default=True, help="Worker processes.")
 @click.option("--sigma", "sigma_db", type=float, default=math.sqrt(3), show_default="sqrt(3)")
 @click.option("--altitude", "altitude_m", type=float, default=1.0, show_default=True)
+@click.option("--reception", type=click.Choice(["measured", "disk"]), default="measured",
+              show_default=True,
+              help="Who hears a beacon: 'measured' RSS >= sensitivity, or the ideal 'disk'.")
 @click.option("--layout", type=click.Choice(["grown", "uniform", "clustered"]), default="grown",
               show_default=True)
 @click.option("--rows", "rows_path", type=click.Path(), default=None,
@@ -192,7 +198,7 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def sweep(planners_: tuple[str, ...], sensor_counts: tuple[int, ...], seeds: int,
           first_seed: int, drones: int, workers: int, sigma_db: float, altitude_m: float,
-          layout: str, rows_path: str | None, figure_path: str | None, quiet: bool) -> None:
+          reception: str, layout: str, rows_path: str | None, figure_path: str | None, quiet: bool) -> None:
     """Monte Carlo sweep over planners x sensor counts x seeds; prints a markdown table
     of means with 95 % confidence half-widths."""
     from sedmag.experiments import markdown_table, run_sweep, summarize, sweep_tasks
@@ -206,7 +212,8 @@ def sweep(planners_: tuple[str, ...], sensor_counts: tuple[int, ...], seeds: int
     for n in sensor_counts:
         if n < 1:
             raise click.UsageError(f"--sensors {n}: must be >= 1")
-    base = Scenario(layout=layout, drones=drones, radio=RadioConfig(sigma_db=sigma_db),
+    base = Scenario(layout=layout, drones=drones,
+                    radio=RadioConfig(sigma_db=sigma_db, reception=reception),
                     drone=DroneConfig(altitude_m=altitude_m))
     tasks = sweep_tasks(planners_, sensor_counts, range(first_seed, first_seed + seeds),
                         scenario=base)

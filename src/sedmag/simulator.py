@@ -365,5 +365,6 @@ def _scenario_summary(scenario: Scenario, deployment: Deployment) -> dict[str, A
         "sensor_range_m": scenario.radio.sensor_range_m,
         "altitude_m": scenario.drone.altitude_m,
         "sigma_db": scenario.radio.sigma_db,
+        "reception": scenario.radio.reception,
         "min_beacons": scenario.localization.min_beacons,
     }
