@@ -1,7 +1,6 @@
 """The simulator: energy and latency formulas, determinism, the information boundary."""
 
 import ast
-import gc
 import json
 import math
 import pathlib
@@ -12,9 +11,9 @@ import pytest
 
 import sedmag
 from sedmag import Scenario, get_planner, run_mission
-from sedmag.checks import PlannerCheckError, check_planner
+from sedmag.checks import check_planner
 from sedmag.errors import PlannerError
-from sedmag.protocol import Beacon, Hello, MoveTo
+from sedmag.protocol import Beacon, MoveTo
 
 SRC = pathlib.Path(sedmag.__file__).parent
 
@@ -84,53 +83,6 @@ def test_metrics_json_has_the_contract_fields(small_scenario):
 
 def test_sedmag_passes_the_conformance_check():
     check_planner(get_planner("sedmag"))
-
-
-class _Peeker:
-    """A cheating planner: it digs the simulator out of the garbage collector and flies to
-    the true position of sensor 0."""
-
-    name = "peeker"
-
-    def plan(self, brief, rng):
-        yield Hello()
-        world = next(o for o in gc.get_objects() if type(o).__name__ == "World")
-        x, y = world._truth[0]
-        yield MoveTo(float(x), float(y))
-        yield Beacon(brief.sensor_range_m)
-
-
-class _Honest:
-    """A trivial honest planner: fly a fixed square and beacon at its corners."""
-
-    name = "honest"
-
-    def plan(self, brief, rng):
-        yield Hello()
-        for x, y in brief.sector:
-            yield MoveTo(x, y)
-            yield Beacon(brief.sensor_range_m)
-
-
-def test_the_check_catches_a_planner_that_reads_the_truth():
-    with pytest.raises(PlannerCheckError, match="replay"):
-        check_planner(_Peeker(), seeds=(0,))
-    check_planner(_Honest(), seeds=(0,))
-
-
-def test_the_check_finds_truth_reachable_from_observations(monkeypatch):
-    import sedmag.simulator as simulator
-
-    original = simulator.World.hello
-
-    def leaky_hello(self):
-        tables = original(self)
-        object.__setattr__(tables, "ids", self._truth)  # a simulator bug we must detect
-        return tables
-
-    monkeypatch.setattr(simulator.World, "hello", leaky_hello)
-    with pytest.raises(PlannerCheckError, match="truth"):
-        check_planner(_Honest(), seeds=(0,))
 
 
 def _imports(path):

@@ -3,12 +3,16 @@
 :func:`check_planner` runs small missions and raises :class:`PlannerCheckError` unless
 
 1. **the planner never reads the truth**: (a) no object reachable from what it was given
-   (its brief and every observation) is a simulator object or shares memory with, or
-   equals, the true positions; (b) *replay*: a fresh copy of the planner, fed the
-   recorded observations with the same random stream after the world that produced them
-   is gone, yields exactly the same actions. So its actions are a function of its
-   observations and its seed alone; a planner that peeks at the truth (through the
-   garbage collector, say) diverges or fails;
+   (its brief and every observation) is a simulator object, or shares memory with or
+   equals the true positions or an array derived from them alone (their coordinates,
+   the true link lengths, the true distances from the start); and, when shadowing is on,
+   no reported measurement (beacon distances, link lengths, estimates) equals the true
+   value it measures; (b) *replay*: a fresh copy of the planner, in a **spawned** process
+   that never held a world, fed the recorded observations with the same random stream,
+   yields exactly the same actions. So its actions are a function of its observations
+   and its seed alone; a planner that peeks at the truth (through the garbage collector,
+   a module-level cache, anything of this process) diverges or fails there. The planner
+   must therefore be picklable (a module-level class);
 2. **same seed, same result**: two runs give identical metrics, except wall times;
 3. **metrics are consistent**: ``energy = e_tp L + e_b N_B`` and
    ``latency = N_B t_b + L / v`` per drone, totals add up (latency is the maximum), and
@@ -20,9 +24,11 @@
 from __future__ import annotations
 
 import copy
-import gc
 import math
+import multiprocessing
+import pickle
 from collections.abc import Iterable
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field, fields, is_dataclass
 from typing import Any
 
@@ -30,7 +36,15 @@ import numpy as np
 
 from sedmag.config import Scenario
 from sedmag.errors import SedmagError
-from sedmag.protocol import MissionBrief, Observation, PlanGenerator, Planner
+from sedmag.protocol import (
+    BeaconHeard,
+    Estimates,
+    MissionBrief,
+    NeighbourTables,
+    Observation,
+    PlanGenerator,
+    Planner,
+)
 from sedmag.results import MissionResult
 
 __all__ = ["PlannerCheckError", "check_planner", "check_result"]
@@ -104,16 +118,64 @@ def _reachable(roots: Iterable[Any], limit: int = 200_000) -> Iterable[Any]:
             stack.extend((obj.data, obj.indices, obj.indptr))
 
 
-def _check_no_truth(rec: _Recording, truth: np.ndarray, name: str) -> None:
+def _truth_catalogue(result: MissionResult, brief: MissionBrief) -> list[tuple[str, np.ndarray]]:
+    """Arrays derived from the truth alone that no planner input may equal."""
+    pos = result.true_positions
+    return [
+        ("the true positions", pos),
+        ("the true x coordinates", pos[:, 0]),
+        ("the true y coordinates", pos[:, 1]),
+        ("the true link lengths", result.links.data),
+        ("the true distances from the start",
+         np.linalg.norm(pos - np.asarray(brief.start), axis=1)),
+    ]
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> bool:
+    return a.shape == b.shape and a.size > 0 and bool(
+        np.allclose(a, b, rtol=1e-9, atol=1e-12, equal_nan=False))
+
+
+def _check_measurements(obs: Observation, result: MissionResult, name: str) -> None:
+    """Noisy observations must not equal the noise-free values they measure."""
+    pos = result.true_positions
+    if isinstance(obs, BeaconHeard) and obs.sensors.size:
+        true = np.linalg.norm(pos[obs.sensors] - np.asarray(obs.position), axis=1)
+        if _same(np.asarray(obs.ground_distances_m), true):
+            raise PlannerCheckError(f"{name}: a beacon's reported distances equal the true "
+                                    f"distances (no noise reached the planner)")
+    elif isinstance(obs, NeighbourTables) and obs.links.nnz:
+        links = obs.links.tocoo()
+        true = np.linalg.norm(pos[links.row] - pos[links.col], axis=1)
+        if _same(np.asarray(links.data), true):
+            raise PlannerCheckError(f"{name}: the neighbour tables' link lengths equal the "
+                                    f"true distances (no noise reached the planner)")
+    elif isinstance(obs, Estimates) and obs.localized.any():
+        ok = np.asarray(obs.localized)
+        if _same(np.asarray(obs.positions)[ok], pos[np.asarray(obs.indices)[ok]]):
+            raise PlannerCheckError(f"{name}: reported estimates equal the true positions")
+
+
+def _check_no_truth(rec: _Recording, result: MissionResult, scenario: Scenario,
+                    name: str) -> None:
+    """Rule 1a: nothing reachable from the planner's inputs is, holds, shares memory with
+    or equals the truth or an array derived from it alone; with shadowing on, no
+    measurement equals the true value it measures."""
+    catalogue = _truth_catalogue(result, rec.brief)
     for obj in _reachable([rec.brief, *rec.observations]):
         kind = type(obj).__name__
         if kind in _TRUTH_TYPE_NAMES:
             raise PlannerCheckError(f"{name}: a {kind} is reachable from the planner's inputs")
         if isinstance(obj, np.ndarray) and obj.dtype.kind == "f":
-            if np.shares_memory(obj, truth):
-                raise PlannerCheckError(f"{name}: an observation shares memory with the truth")
-            if obj.shape == truth.shape and np.allclose(obj, truth, equal_nan=False):
-                raise PlannerCheckError(f"{name}: an observation equals the true positions")
+            for what, truth in catalogue:
+                if np.shares_memory(obj, truth):
+                    raise PlannerCheckError(f"{name}: an observation shares memory with "
+                                            f"{what}")
+                if _same(obj, truth):
+                    raise PlannerCheckError(f"{name}: an observation equals {what}")
+    if scenario.radio.sigma_db > 0:
+        for obs in rec.observations:
+            _check_measurements(obs, result, name)
 
 
 def _replay(planner: Planner, rec: _Recording, name: str) -> None:
@@ -141,6 +203,32 @@ def _replay(planner: Planner, rec: _Recording, name: str) -> None:
     except StopIteration:
         return
     raise PlannerCheckError(f"{name}: on replay it went on after its recorded end")
+
+
+def _replay_all(planner: Planner, recordings: list[_Recording], name: str) -> str | None:
+    """Replay every recording; the first failure's message, or None. Runs in the child."""
+    try:
+        for rec in recordings:
+            _replay(planner, rec, name)
+    except PlannerCheckError as exc:
+        return str(exc)
+    return None
+
+
+def _replay_elsewhere(planner: Planner, recordings: list[_Recording], name: str) -> None:
+    """Rule 1b in a *spawned* process: a fresh interpreter that never held a world, so no
+    module-level cache, garbage-collector find or shared memory can carry the truth."""
+    try:
+        pickle.dumps(planner)
+    except Exception as exc:
+        raise PlannerCheckError(f"{name}: the planner cannot be pickled ({exc}); define it "
+                                f"at module level so the check can replay it in a fresh "
+                                f"process") from None
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:
+        failure = pool.submit(_replay_all, planner, recordings, name).result()
+    if failure is not None:
+        raise PlannerCheckError(failure)
 
 
 def _close(a: float, b: float) -> bool:
@@ -201,17 +289,15 @@ def check_planner(planner: Planner, *, scenario: Scenario | None = None,
 
     scenario = scenario or Scenario(sensors=60, region=((0, 0), (60, 0), (60, 60), (0, 60)))
     name = planner.name
+    all_recordings: list[_Recording] = []
     for seed in seeds:
         recordings: list[_Recording] = []
         result = run_mission(scenario, _Spy(planner, recordings), seed=seed)
-        truth = result.true_positions
         for rec in recordings:
-            _check_no_truth(rec, truth, name)
+            _check_no_truth(rec, result, scenario, name)
         check_result(result, scenario)
         again = run_mission(scenario, planner, seed=seed)
         if _without_wall_times(again.metrics()) != _without_wall_times(result.metrics()):
             raise PlannerCheckError(f"{name}: seed {seed} gave different metrics on a rerun")
-        del result, again, truth
-        gc.collect()
-        for rec in recordings:
-            _replay(planner, rec, name)
+        all_recordings.extend(recordings)
+    _replay_elsewhere(planner, all_recordings, name)

@@ -198,7 +198,8 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def sweep(planners_: tuple[str, ...], sensor_counts: tuple[int, ...], seeds: int,
           first_seed: int, drones: int, workers: int, sigma_db: float, altitude_m: float,
-          reception: str, layout: str, rows_path: str | None, figure_path: str | None, quiet: bool) -> None:
+          reception: str, layout: str, rows_path: str | None, figure_path: str | None,
+          quiet: bool) -> None:
     """Monte Carlo sweep over planners x sensor counts x seeds; prints a markdown table
     of means with 95 % confidence half-widths."""
     from sedmag.experiments import markdown_table, run_sweep, summarize, sweep_tasks
