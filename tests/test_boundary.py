@@ -94,9 +94,9 @@ def test_under_disk_reception_who_hears_reveals_the_true_distance():
 
 def test_by_default_probing_learns_no_more_than_the_distances():
     """Default reception is measured: the bisection's error stays at the RSS noise
-    level. A single report's log error has sd s = sigma ln(10) / (10 n) (0.121 at the defaults); the best any planner can do
-    from the 41 beacons' own reports is s / sqrt(41) (0.019). Measured over seeds 0-39:
-    RMS 0.098."""
+    level. A single report's log error has sd s = sigma ln(10) / (10 n) (0.121 at the
+    defaults); the best any planner can do from the 41 beacons' own reports is
+    s / sqrt(41) (0.019). Measured over seeds 0-39: RMS 0.098."""
     radio = RadioConfig()
     s = radio.sigma_db * math.log(10.0) / (10.0 * radio.exponent)
     rms = float(np.sqrt(np.mean(_probe_log_errors(None, range(40)) ** 2)))
