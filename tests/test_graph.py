@@ -149,3 +149,27 @@ def test_reduction_connected_and_every_removed_sensor_keeps_two_fixed_neighbours
     for v in np.flatnonzero(~red.fixed):
         nbrs = g.indices[g.indptr[v]:g.indptr[v + 1]]
         assert red.fixed[nbrs].sum() >= 2
+
+
+def _clique_with_a_low_degree_sensor() -> csr_matrix:
+    """Sensor 0 (degree 5) linked to 1..5; 1..9 a clique less (1,6), (1,7), (2,6). Degrees:
+    0: 5, 1: 7, 2: 8, 3-5: 9, so by degree 0's neighbours rank 3, 4, 5, 2, 1."""
+    edges = [(0, k) for k in range(1, 6)]
+    edges += [(a, b) for a in range(1, 10) for b in range(a + 1, 10)
+              if (a, b) not in {(1, 6), (1, 7), (2, 6)}]
+    return graph(10, edges)
+
+
+@pytest.mark.parametrize("already_fixed", [(), (5,), (4, 5), (3, 4, 5)],
+                         ids=["0-fixed", "1-fixed", "2-fixed", "3-fixed"])
+def test_a_removed_sensor_leaves_three_fixed_neighbours(already_fixed) -> None:
+    """Paper Sec. III-B-2-c, case by case: removing sensor 0 with 0, 1, 2 or 3 fixed
+    neighbours fixes its 3, 2, 1 or 0 highest-degree non-fixed neighbours, so 3, 4 and 5
+    end fixed in every case. Sensors 6-9 are marked fixed (as hinges) to keep the test
+    to 0's neighbourhood; 1 and 2 are then removable, and nothing else is."""
+    g = _clique_with_a_low_degree_sensor()
+    hinge = np.zeros(10, dtype=bool)
+    hinge[[6, 7, 8, 9, *already_fixed]] = True
+    red = graph_reduction(g, hinge=hinge, repair=False)
+    assert red.removal_order.tolist() == [0, 1, 2]
+    assert np.flatnonzero(red.fixed).tolist() == [3, 4, 5, 6, 7, 8, 9]
