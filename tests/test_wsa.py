@@ -4,12 +4,14 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import sedmag.planners.sedmag as sedmag_module
+import sedmag.planners.visits as visits_module
 from sedmag import RadioConfig, Scenario, get_planner, run_mission
-from sedmag.planners.wsa import WSA_MAX_PATH_FACTOR, wsa_candidates
+from sedmag.planners.wsa import WSA_MAX_PATH_FACTOR, wsa_candidates, wsa_search
+from sedmag.protocol import MoveTo
 
 angle = st.floats(0.0, 2 * math.pi)
 
@@ -36,38 +38,65 @@ def test_true_target_is_a_candidate_and_the_path_is_bounded(d0, target_angle, th
     assert path <= WSA_MAX_PATH_FACTOR * d0 + 1e-9
 
 
-@settings(max_examples=12, deadline=None)
-@given(st.integers(0, 10_000))
-def test_noise_free_missions_never_exceed_4_52_d0_per_search(seed):
-    """Every WSA run of a real noise-free mission: path from its launch <= 4.5203 true d0."""
+def _spied_mission(seed, monkeypatch):
+    """A noise-free SEDMAG mission with every WSA search recorded (the root's, in
+    sedmag.py, and every other, in visits.py): (target, launch, d0, moves)."""
     records = []
-    original = sedmag_module.wsa_search
+    original = wsa_search
 
     def spy(drone, target, launch, d0, rng, **kw):
         gen = original(drone, target, launch, d0, rng, **kw)
-        obs, flown, here = None, 0.0, launch
+        obs, moves = None, []
         try:
             while True:
                 action = gen.send(obs)
-                if type(action).__name__ == "MoveTo":
-                    flown += math.dist(here, (action.x, action.y))
-                    here = (action.x, action.y)
+                if isinstance(action, MoveTo):
+                    moves.append((action.x, action.y))
                 obs = yield action
         except StopIteration as stop:
-            records.append((target, launch, d0, flown))
+            records.append((target, launch, d0, moves))
             return stop.value
 
+    monkeypatch.setattr(sedmag_module, "wsa_search", spy)
+    monkeypatch.setattr(visits_module, "wsa_search", spy)
     scenario = Scenario(sensors=40, region=((0, 0), (50, 0), (50, 50), (0, 50)),
                         radio=RadioConfig(sigma_db=0.0))
-    sedmag_module.wsa_search = spy
-    try:
-        result = run_mission(scenario, get_planner("sedmag"), seed=seed)
-    finally:
-        sedmag_module.wsa_search = original
-    assert records
-    for target, launch, d0, flown in records:
+    return run_mission(scenario, get_planner("sedmag"), seed=seed), records
+
+
+@settings(max_examples=12, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.integers(0, 10_000))
+def test_noise_free_missions_never_exceed_4_52_d0_per_search(monkeypatch, seed):
+    """Every WSA run of a real noise-free mission: path from its launch <= 4.5203 true d0,
+    and every sensor is searched exactly once."""
+    result, records = _spied_mission(seed, monkeypatch)
+    assert sorted(r[0] for r in records) == list(range(result.sensors))
+    for target, launch, d0, moves in records:
         true_d0 = math.dist(launch, result.true_positions[target])
         assert d0 == pytest.approx(true_d0, abs=1e-6)
+        flown = sum(math.dist(a, b) for a, b in zip([launch, *moves], moves, strict=False))
         assert flown <= WSA_MAX_PATH_FACTOR * true_d0 + 1e-6
     assert result.localized_ratio == 1.0
     assert result.max_error_m < 1e-6
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_drone_tries_the_second_candidate_exactly_when_the_first_is_wrong(
+        monkeypatch, seed):
+    """The decision rule, noise-free: after the probe the drone flies to one candidate;
+    it goes on to the other iff the first is not the target (and the two are farther
+    apart than WSA's merge distance, 0.3 m). Inverting the rule fails here."""
+    result, records = _spied_mission(seed, monkeypatch)
+    tries = {2: 0, 3: 0}
+    for target, _, _, moves in records:
+        if not moves:
+            continue  # the target was under the launch point: no search flight
+        truth = result.true_positions[target]
+        first_right = math.dist(moves[1], truth) < 1e-6
+        assert len(moves) == (2 if first_right else 3)
+        if len(moves) == 3:
+            assert math.dist(moves[1], moves[2]) > 0.3
+            assert math.dist(moves[2], truth) < 1e-6
+        tries[len(moves)] += 1
+    assert tries[2] > 0 and tries[3] > 0  # the random first pick is right about half the time
