@@ -130,3 +130,25 @@ def test_a_csv_header_row_is_skipped(tmp_path):
     f.write_text("1,0,0\nid,x,y\n")
     with pytest.raises(DeploymentError, match=":2: expected"):
         load_deployment(f, R)
+
+
+@pytest.mark.parametrize("layout", ["grown", "uniform", "clustered"])
+def test_generators_draw_only_from_the_generator_they_are_given(layout):
+    """No global numpy.random: its state is untouched, and whatever it holds does not
+    change the field; the same Generator state gives the same field, another seed
+    another field."""
+    region = make_region(((0, 0), (60, 0), (60, 60), (0, 60)))
+
+    def field(seed):
+        return generate_deployment(60, region, layout, 12.59,
+                                   np.random.default_rng(seed)).positions
+
+    np.random.seed(1)
+    before = np.random.get_state()
+    a = field(5)
+    after = np.random.get_state()
+    assert before[0] == after[0] and np.array_equal(before[1], after[1])
+    assert before[2:] == after[2:]
+    np.random.seed(2)
+    assert np.array_equal(field(5), a)
+    assert not np.array_equal(field(6), a)

@@ -68,9 +68,12 @@ def test_shadowing_is_multiplicative_lognormal():
     d = np.full(200_000, 10.0)
     est = measure_distance(d, RADIO, rng)
     log_ratio = np.log10(est / d)
-    # est = d * 10**(-X / 33), X ~ N(0, sqrt(3)): log10 ratio has std sqrt(3) / 33.
-    assert np.mean(log_ratio) == pytest.approx(0.0, abs=2e-4)
-    assert np.std(log_ratio) == pytest.approx(math.sqrt(3) / 33, rel=0.01)
+    # est = d * 10**(-X / 33), X ~ N(0, sqrt(3)): log10 ratio has sd s = sqrt(3) / 33.
+    # Tolerances are 5 standard errors of each statistic (s / sqrt(n) for the mean,
+    # about 1 / sqrt(2 n) relative for the sd), so any seed passes but a wrong law fails.
+    s, n = math.sqrt(3) / 33, d.size
+    assert np.mean(log_ratio) == pytest.approx(0.0, abs=5 * s / math.sqrt(n))
+    assert np.std(log_ratio) == pytest.approx(s, rel=5 / math.sqrt(2 * n))
 
 
 def test_same_rng_seed_same_draws():
@@ -93,3 +96,40 @@ def test_slant_shorter_than_altitude_clamps_to_zero():
 def test_bad_radio_values_are_rejected(kwargs):
     with pytest.raises(ConfigError):
         RadioConfig(**kwargs)
+
+
+@pytest.mark.parametrize("extra_db, chance", [(0.0, 0.5), (math.sqrt(3), 0.158655),
+                                               (-2 * math.sqrt(3), 0.977250)])
+def test_measured_reception_hears_with_the_shadowing_chance(extra_db, chance):
+    """A receiver whose path loss exceeds the budget by ``extra_db`` hears with chance
+    Phi(-extra_db / sigma); 5 binomial standard errors of tolerance."""
+    from sedmag.radio import hears
+
+    rng = np.random.default_rng(3)
+    range_m = 12.0
+    true = np.full(100_000, float(10 ** ((path_loss_db(range_m, RADIO) + extra_db - 58.5)
+                                         / 33) * 8))
+    heard = hears(measure_distance(true, RADIO, rng), true, range_m, RADIO)
+    assert heard.mean() == pytest.approx(chance, abs=5 * math.sqrt(chance * (1 - chance)
+                                                                   / true.size) + 1e-9)
+
+
+def test_disk_reception_hears_by_true_distance():
+    from sedmag.radio import hears
+
+    disk = RadioConfig(reception="disk")
+    true = np.array([5.0, 12.0, 12.5])
+    measured = np.array([20.0, 1.0, 12.4])
+    assert hears(measured, true, 12.0, disk).tolist() == [True, True, False]
+    assert hears(measured, true, 12.0, RADIO).tolist() == [False, True, False]
+
+
+def test_candidate_range_covers_six_sigma_of_shadowing():
+    from sedmag.radio import candidate_range
+
+    far = candidate_range(12.0, RADIO)
+    assert path_loss_db(far, RADIO) - path_loss_db(12.0, RADIO) == pytest.approx(
+        6 * math.sqrt(3))
+    assert candidate_range(12.0, RadioConfig(reception="disk")) == 12.0
+    assert candidate_range(12.0, RadioConfig(sigma_db=0.0)) == 12.0
+    assert candidate_range(12.0, RadioConfig(sigma_db=1e9)) == math.inf

@@ -183,3 +183,25 @@ def test_nan_metrics_become_null_in_json(small_scenario):
     assert m["rmse_m"] is None and m["localized_ratio"] == 0.0
     assert m["failure_ratio"] == 1.0
     assert not math.isnan(m["energy_j"])
+
+
+def test_hello_link_lengths_carry_the_shadowing_noise():
+    """Each link's length is the mean of two RSS estimates: log(est / true) is the log of
+    the mean of two independent 10**(-X / 33) factors. Its sd, computed from 10**6 draws
+    of that law, is compared with the sd over a 480-sensor field's links, within 5
+    standard errors (1 / sqrt(2 m) relative for m links). Noise-free tables (sd 0) or
+    one draw per link (sd 0.121 instead of 0.085) fail."""
+    from sedmag.simulator import World, build_deployment
+
+    scenario = Scenario(sensors=480)
+    field = build_deployment(scenario, np.random.default_rng(0))
+    world = World(field, scenario, np.random.default_rng(1))
+    est, true = world.hello().links.tocoo(), world.true_links.tocoo()
+    assert (est.row == true.row).all() and (est.col == true.col).all()
+    upper = est.row < est.col
+    logs = np.log(est.data[upper] / true.data[upper])
+    factors = 10 ** (-np.random.default_rng(2).normal(0, math.sqrt(3), (2, 10**6)) / 33)
+    expected = np.std(np.log(factors.mean(axis=0)))
+    assert np.std(logs) == pytest.approx(expected, rel=5 / math.sqrt(2 * logs.size))
+    assert abs(np.mean(logs) - np.mean(np.log(factors.mean(axis=0)))) < 5 * expected / math.sqrt(
+        logs.size)
