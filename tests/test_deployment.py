@@ -143,12 +143,12 @@ def test_generators_draw_only_from_the_generator_they_are_given(layout):
         return generate_deployment(60, region, layout, 12.59,
                                    np.random.default_rng(seed)).positions
 
-    np.random.seed(1)
-    before = np.random.get_state()
+    np.random.seed(1)  # noqa: NPY002  (the global state is what this test watches)
+    before = np.random.get_state()  # noqa: NPY002
     a = field(5)
-    after = np.random.get_state()
+    after = np.random.get_state()  # noqa: NPY002
     assert before[0] == after[0] and np.array_equal(before[1], after[1])
     assert before[2:] == after[2:]
-    np.random.seed(2)
+    np.random.seed(2)  # noqa: NPY002
     assert np.array_equal(field(5), a)
     assert not np.array_equal(field(6), a)
