@@ -3,7 +3,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test test-slow lint bench clean
+.PHONY: run test test-slow lint bench golden clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -23,6 +23,9 @@ test: $(STAMP) lint
 
 test-slow: $(STAMP)
 	$(PY) -m pytest -m slow
+
+golden: $(STAMP)  # regenerate the golden metrics; explain the change in the commit
+	SEDMAG_REGEN_GOLDEN=1 $(PY) -m pytest -q tests/test_golden.py
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_planning.py

@@ -36,10 +36,31 @@ def test_padding_is_ignored():
     assert padded[0] == pytest.approx(full[0])
 
 
-def test_missions_report_a_bound_that_the_estimates_respect():
-    results = [run_mission(Scenario(sensors=240), get_planner("sedmag"), seed=s)
-               for s in range(3)]
-    rmse = np.mean([r.rmse_m for r in results])
-    bound = np.mean([r.crlb_rmse_m for r in results])
-    assert 0 < bound <= rmse * 1.1  # an efficient estimator sits near, not far below
-    assert "crlb_rmse_m" in results[0].metrics()
+def test_the_maximum_likelihood_fit_attains_the_bound_on_a_good_geometry():
+    """Monte Carlo reference: 4,000 noisy draws of 8 beacons on a 6 m circle about a
+    sensor, solved by the package's trilateration (ML on log ranges). Its empirical RMSE
+    matches the bound within 5 %, about 4 standard errors of an RMSE from 4,000 draws
+    (1 / sqrt(2 * 4000) = 1.1 %); an estimator off by a factor, or a bound with the
+    wrong Fisher information, fails."""
+    from sedmag.localization import trilaterate
+    from sedmag.radio import measure_distance
+
+    angles = np.linspace(0.0, 2 * math.pi, 8, endpoint=False)
+    truth = np.array([2.0, -1.0])
+    w = truth + 6.0 * np.column_stack([np.cos(angles), np.sin(angles)])
+    h, draws = 1.0, 4000
+    slant_true = np.sqrt(((w - truth) ** 2).sum(axis=1) + h * h)
+    slant = measure_distance(np.tile(slant_true, (draws, 1)), RADIO, np.random.default_rng(4))
+    ways = np.tile(w, (draws, 1, 1))
+    mask = np.ones((draws, 8), bool)
+    est = trilaterate(ways, slant, mask, h)
+    rmse = float(np.sqrt(np.mean(((est - truth) ** 2).sum(axis=1))))
+    bound = position_crlb(truth[None], w[None], mask[:1], h, RADIO)[0]
+    assert rmse == pytest.approx(bound, rel=0.05)
+
+
+def test_missions_report_the_bound():
+    """The mission-level ratio RMSE / CRLB is banded in test_behaviour.py."""
+    r = run_mission(Scenario(sensors=80), get_planner("sedmag"), seed=3)
+    assert 0 < r.crlb_rmse_m < r.max_error_m
+    assert r.metrics()["crlb_rmse_m"] == r.crlb_rmse_m

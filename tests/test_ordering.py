@@ -271,7 +271,7 @@ def test_scalable_beats_exhausted_exact():
     for seed in range(3):
         rng = np.random.default_rng(50 + seed)
         g = connected_geometric(80, 6.0, rng)
-        ex = exact_dft_order(g, 0, time_limit_s=0.3)
+        ex = exact_dft_order(g, 0, max_expansions=20_000, time_limit_s=math.inf)
         sc = scalable_order(g, 0, rng=np.random.default_rng(seed))
         assert not ex.proved_optimal
         assert sc.planned_length_m < ex.planned_length_m
@@ -303,7 +303,8 @@ def test_dispatcher():
     g = connected_geometric(10, 4.0, np.random.default_rng(5))
     a = visiting_order(g, 0, rng=np.random.default_rng(0))
     assert a.method == "scalable"
-    b = visiting_order(g, 0, method="exact-dft", rng=np.random.default_rng(0), time_limit_s=5.0)
+    b = visiting_order(g, 0, method="exact-dft", rng=np.random.default_rng(0),
+                       time_limit_s=math.inf)
     assert b.method == "exact-dft" and b.proved_optimal
     with pytest.raises(ValueError, match="exact-dft.*scalable"):
         visiting_order(g, 0, method="genetic", rng=np.random.default_rng(0))

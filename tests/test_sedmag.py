@@ -1,17 +1,25 @@
 """SEDMAG end to end: full localization, accuracy, orders, the final sweep."""
 
+import json
+import pathlib
+
 import numpy as np
 import pytest
 
 from sedmag import Scenario, get_planner, run_mission
 from sedmag.config import LocalizationConfig, RadioConfig
 
+#: Largest RMSE / CRLB one SEDMAG mission may show: the tuning missions' maximum plus one
+#: sd (tests/calibration/bands.json, seeds 100-119).
+RATIO_LIMIT = json.loads((pathlib.Path(__file__).parent / "calibration" / "bands.json")
+                         .read_text())["bands"]["sedmag"]["rmse_over_crlb"]["high"]
+
 
 @pytest.mark.parametrize("sensors, seed", [(80, 0), (80, 1), (160, 2), (240, 3), (480, 4)])
 def test_full_localization_on_connected_paper_deployments(sensors, seed):
     r = run_mission(Scenario(sensors=sensors), get_planner("sedmag"), seed=seed)
     assert r.localized_ratio == 1.0
-    assert r.rmse_m < 0.6
+    assert r.rmse_m <= RATIO_LIMIT * r.crlb_rmse_m
     assert r.planner_info["planned_length_m"] > 0
 
 
@@ -20,7 +28,7 @@ def test_intel_lab_is_fully_localized(intel_lab):
         r = run_mission(Scenario(deployment_file=str(intel_lab)), get_planner("sedmag"),
                         seed=seed)
         assert r.localized_ratio == 1.0
-        assert r.rmse_m < 0.6
+        assert r.rmse_m <= RATIO_LIMIT * r.crlb_rmse_m
 
 
 def test_without_noise_every_estimate_is_exact():

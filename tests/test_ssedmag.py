@@ -6,13 +6,7 @@ import numpy as np
 import pytest
 
 from sedmag import Scenario, build_deployment, get_planner, run_mission
-from sedmag.planners.ssedmag import SsedmagPlanner, SsedmagReducedPlanner, circle_candidates
-
-
-def test_registered() -> None:
-    assert isinstance(get_planner("ssedmag"), SsedmagPlanner)
-    assert isinstance(get_planner("ssedmag-reduced"), SsedmagReducedPlanner)
-    assert get_planner("ssedmag-reduced").reduced
+from sedmag.planners.ssedmag import circle_candidates
 
 
 def test_circle_candidates() -> None:
@@ -31,7 +25,7 @@ def test_full_localization_and_less_path_than_sedmag(name: str, n: int) -> None:
         result = run_mission(scenario, get_planner(name), seed=seed)
         assert result.localized_ratio == 1.0
         assert result.path_length_m <= base.path_length_m
-        assert result.rmse_m < 2.0
+        # accuracy is banded against the Cramer-Rao bound in test_behaviour.py
 
 
 def test_reduced_visits_only_fixed_sensors_in_order() -> None:

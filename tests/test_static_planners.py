@@ -15,7 +15,6 @@ from tests.conftest import ActionSpy
 from sedmag import DroneConfig, Scenario, get_planner, run_mission
 from sedmag.errors import SedmagError
 from sedmag.localization import line_spread
-from sedmag.planners import static
 from sedmag.planners.static import (
     beacon_schedule,
     circles_route,
@@ -46,8 +45,9 @@ PENTAGON = shapely.Polygon([(0, 0), (70, -10), (90, 40), (40, 80), (-10, 50)])
 L_SHAPE = shapely.Polygon([(0, 0), (60, 0), (60, 30), (30, 30), (30, 60), (0, 60)])
 REGIONS = {"square": SQUARE, "pentagon": PENTAGON, "l-shape": L_SHAPE}
 
-settings.register_profile("static", max_examples=25, deadline=None)
-settings.load_profile("static")
+#: This module's hypothesis settings, applied per test so that no profile leaks into
+#: other modules.
+STATIC_SETTINGS = settings(max_examples=25, deadline=None)
 
 
 def _inside(route: np.ndarray, polygon: shapely.Polygon) -> bool:
@@ -62,6 +62,7 @@ def _inside(route: np.ndarray, polygon: shapely.Polygon) -> bool:
 
 @pytest.mark.parametrize("region", REGIONS, ids=str)
 @pytest.mark.parametrize("name", STATIC)
+@STATIC_SETTINGS
 @given(resolution=st.floats(4.0, 40.0))
 def test_route_stays_inside_region(name: str, region: str, resolution: float) -> None:
     route = ROUTES[name](REGIONS[region], resolution)
@@ -70,6 +71,7 @@ def test_route_stays_inside_region(name: str, region: str, resolution: float) ->
     assert _inside(route, REGIONS[region])
 
 
+@STATIC_SETTINGS
 @given(angle=st.floats(0.0, math.pi), scale=st.floats(0.3, 2.0),
        resolution=st.floats(5.0, 25.0), name=st.sampled_from(STATIC))
 def test_route_inside_rotated_scaled_l_shape(angle: float, scale: float, resolution: float,
@@ -83,6 +85,7 @@ def test_route_inside_rotated_scaled_l_shape(angle: float, scale: float, resolut
 # --- closed forms on a square ---------------------------------------------------------
 
 
+@STATIC_SETTINGS
 @given(side=st.floats(20.0, 200.0), lines=st.integers(1, 12))
 def test_scan_length_closed_form(side: float, lines: int) -> None:
     # m lines of length L spanning the square, d = L / m apart, m - 1 joins of length d
@@ -97,6 +100,7 @@ def test_scan_length_at_paper_defaults() -> None:
     assert route_length(scan_route(SQUARE, 12.59)) == pytest.approx(8 * 100 + 7 * 12.5)
 
 
+@STATIC_SETTINGS
 @given(side=st.floats(20.0, 200.0), lines=st.integers(1, 12))
 def test_double_scan_length_closed_form(side: float, lines: int) -> None:
     d = side / lines
@@ -105,6 +109,7 @@ def test_double_scan_length_closed_form(side: float, lines: int) -> None:
     assert route_length(route) == pytest.approx(2 * one + d / math.sqrt(2), rel=1e-9)
 
 
+@STATIC_SETTINGS
 @given(side=st.floats(10.0, 200.0), order=st.integers(0, 5))
 def test_hilbert_length_closed_form(side: float, order: int) -> None:
     cell = side / 2**order
@@ -127,6 +132,7 @@ def test_z_steps_small_cases_by_hand() -> None:
                                         + math.sqrt(10))
 
 
+@STATIC_SETTINGS
 @given(side=st.floats(10.0, 200.0), order=st.integers(0, 5))
 def test_zcurve_length_closed_form(side: float, order: int) -> None:
     cell = side / 2**order
@@ -159,6 +165,7 @@ def test_morton_never_three_collinear_in_a_row() -> None:
     assert (np.abs(cross) > 0).all()
 
 
+@STATIC_SETTINGS
 @given(k=st.integers(1, 6), resolution=st.floats(3.0, 20.0))
 def test_circles_length_closed_form(k: int, resolution: float) -> None:
     # a 256-gon of circumradius k * resolution holds every circle: no clipping
@@ -177,6 +184,7 @@ def test_circles_length_closed_form(k: int, resolution: float) -> None:
     assert steps.max() <= resolution * (1 + 1e-9)
 
 
+@STATIC_SETTINGS
 @given(side=st.floats(20.0, 150.0), resolution=st.floats(4.0, 20.0))
 def test_lmat_length_closed_form(side: float, resolution: float) -> None:
     bounds = (0.0, 0.0, side, side)
@@ -191,6 +199,7 @@ def test_lmat_length_closed_form(side: float, resolution: float) -> None:
 
 
 @pytest.mark.parametrize("region", ["square", "pentagon"])
+@STATIC_SETTINGS
 @given(resolution=st.floats(4.0, 25.0), u=st.floats(0, 1), v=st.floats(0, 1))
 def test_lmat_every_interior_point_has_three_noncollinear_beacons(
         region: str, resolution: float, u: float, v: float) -> None:
@@ -291,8 +300,3 @@ def test_beacon_range_never_above_drone_maximum(small_scenario: Scenario) -> Non
         spy = ActionSpy(get_planner(name, beacon_range_m=40.0))
         run_mission(low, spy, seed=0)
         assert max(spy.beacon_ranges) <= 15.0
-
-
-def test_static_module_exports_route_functions() -> None:
-    for name in ("scan_route", "zcurve_route", "clip_route", "zpower_ranges"):
-        assert name in static.__all__

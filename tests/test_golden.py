@@ -1,0 +1,78 @@
+"""Golden regression metrics: the exact metrics of every registered planner on a few
+fixed missions (``tests/golden/metrics.json``). Any change of results fails here and
+must be explained by the commit that regenerates the file:
+
+    SEDMAG_REGEN_GOLDEN=1 .venv/bin/python -m pytest tests/test_golden.py   # or make golden
+
+Floats are compared to 1e-9 relative (platform rounding), everything else exactly;
+wall-time fields (``*_time_s``) are left out.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+import os
+import pathlib
+from typing import Any
+
+import pytest
+
+from sedmag import Scenario, get_planner, run_mission
+from sedmag.planners import planner_names
+
+GOLDEN = pathlib.Path(__file__).parent / "golden" / "metrics.json"
+SEEDS = (0, 1)
+SCENARIO = Scenario(sensors=60, region=((0.0, 0.0), (60.0, 0.0), (60.0, 60.0), (0.0, 60.0)))
+
+
+def _without_times(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _without_times(v) for k, v in value.items() if not k.endswith("_time_s")}
+    if isinstance(value, list):
+        return [_without_times(v) for v in value]
+    return value
+
+
+def _measure(name: str, seed: int) -> dict[str, Any]:
+    return _without_times(run_mission(SCENARIO, get_planner(name), seed=seed).metrics())
+
+
+def _differences(want: Any, got: Any, where: str = "") -> list[str]:
+    if isinstance(want, dict) and isinstance(got, dict):
+        out = [f"{where}.{k}: missing" for k in want.keys() - got.keys()]
+        out += [f"{where}.{k}: new" for k in got.keys() - want.keys()]
+        for k in want.keys() & got.keys():
+            out += _differences(want[k], got[k], f"{where}.{k}")
+        return out
+    if isinstance(want, list) and isinstance(got, list) and len(want) == len(got):
+        return [d for i, (a, b) in enumerate(zip(want, got, strict=True))
+                for d in _differences(a, b, f"{where}[{i}]")]
+    if isinstance(want, float) and isinstance(got, float):
+        return [] if math.isclose(want, got, rel_tol=1e-9, abs_tol=1e-12) else [
+            f"{where}: {want!r} -> {got!r}"]
+    return [] if want == got else [f"{where}: {want!r} -> {got!r}"]
+
+
+@functools.cache
+def _golden() -> dict[str, Any]:
+    if os.environ.get("SEDMAG_REGEN_GOLDEN"):
+        table = {f"{n}@{s}": _measure(n, s) for n in planner_names() for s in SEEDS}
+        GOLDEN.write_text(json.dumps(table, indent=1, sort_keys=True) + "\n")
+    return json.loads(GOLDEN.read_text())
+
+
+@pytest.mark.parametrize("name", planner_names())
+def test_metrics_equal_the_golden_table(name):
+    golden = _golden()
+    for seed in SEEDS:
+        key = f"{name}@{seed}"
+        assert key in golden, f"{key} has no golden metrics: regenerate (see module doc)"
+        diff = _differences(golden[key], _measure(name, seed))
+        assert not diff, f"{key} changed:\n" + "\n".join(sorted(diff)[:20])
+
+
+def test_the_golden_table_names_only_registered_planners():
+    stale = {k.split("@")[0] for k in _golden()} - set(planner_names())
+    assert not stale, f"golden metrics for unregistered planners: {sorted(stale)}"
