@@ -172,9 +172,13 @@ def expected_path_per_target(density_per_m2: float, range_m: float, n: int, *,
         factors[3], factors[6] = factors[2], factors[5]
     search = d0 * (factors - 1.0)  # beyond the first leg
     lengths = hop + search
-    total = 0.0
     ks = np.unique(np.linspace(0, n - 1, min(n, 200)).astype(int))
-    for k in ks.tolist():
-        probs, _, _ = _cases(k, n, p_hear, p_gray)
-        total += float(probs @ lengths)
-    return total / ks.size
+    # _cases for every k at once (binom.pmf of 0 trials is [1, 0, 0], as _cases takes it)
+    pm = binom.pmf(np.arange(3)[None, :], ks[:, None], p_hear)
+    p3 = np.maximum(1.0 - pm.sum(axis=1), 0.0)
+    y = 1.0 - (1.0 - p_gray) ** np.maximum(ks - 2, 0)
+    z = 1.0 - (1.0 - p_gray) ** np.maximum(ks - 1, 0)
+    probs = np.column_stack([p3, pm[:, 2] * y, pm[:, 2] * (1 - y) / 2, pm[:, 2] * (1 - y) / 2,
+                             pm[:, 1] * z, pm[:, 1] * (1 - z) / 2, pm[:, 1] * (1 - z) / 2,
+                             pm[:, 0]])
+    return float((probs @ lengths).mean())

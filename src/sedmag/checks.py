@@ -15,7 +15,8 @@
    must therefore be picklable (a module-level class);
 2. **same seed, same result**: two runs give identical metrics, except wall times;
 3. **metrics are consistent**: ``energy = e_tp L + e_b N_B`` and
-   ``latency = N_B t_b + L / v`` per drone, totals add up (latency is the maximum), and
+   ``latency = N_B t_b + L / v + wait`` per drone (``wait``: hovering for other drones'
+   ground-station messages), totals add up (latency is the maximum), and
    ratios lie in [0, 1];
 4. **the trace matches the metrics**: each drone's path length and beacon count
    recomputed from the trace rows equal the reported ones.
@@ -241,7 +242,8 @@ def check_result(result: MissionResult, scenario: Scenario) -> None:
     name = result.planner
     for i, d in enumerate(result.per_drone):
         energy = d.path_length_m * cfg.move_energy_j_per_m + d.beacon_points * cfg.beacon_energy_j
-        latency = d.beacon_points * cfg.beacon_airtime_s + d.path_length_m / cfg.speed_mps
+        latency = (d.beacon_points * cfg.beacon_airtime_s + d.path_length_m / cfg.speed_mps
+                   + d.wait_s)
         if not (_close(d.energy_j, energy) and _close(d.latency_s, latency)):
             raise PlannerCheckError(f"{name}: drone {i} energy/latency disagree with eqs. 3, 13")
         rows = [r for r in result.trace if r.drone == i]

@@ -16,6 +16,13 @@ the truth and answers only with what a real drone could measure. Tests check tha
 object reachable from a brief or an observation is, or holds, the truth.
 
 Sensors are named by *index*: position in ``NeighbourTables.ids`` (0..N-1).
+
+Several drones share what they observe only through the **ground station**, a message
+board the simulator keeps: :class:`Post` leaves a message under a topic, :class:`Gather`
+waits (hovering: the wait counts in the drone's latency) until a topic holds a given
+number of messages and returns them as a :class:`Mailbox`. A message is whatever the
+drone itself knows; it reaches the other drones as an observation, so the conformance
+check records and replays it like any other.
 """
 
 from __future__ import annotations
@@ -35,11 +42,14 @@ __all__ = [
     "MoveTo",
     "Beacon",
     "RequestEstimates",
+    "Post",
+    "Gather",
     "Action",
     "NeighbourTables",
     "Arrived",
     "BeaconHeard",
     "Estimates",
+    "Mailbox",
     "Observation",
     "Planner",
     "PlanGenerator",
@@ -115,7 +125,28 @@ class RequestEstimates:
     indices: tuple[int, ...]
 
 
-Action = Hello | MoveTo | Beacon | RequestEstimates
+@dataclass(frozen=True)
+class Post:
+    """Leave ``message`` (JSON-able data the drone knows) at the ground station under
+    ``topic``. Free and instantaneous; answered by the topic's :class:`Mailbox`."""
+
+    topic: str
+    message: Any
+
+
+@dataclass(frozen=True)
+class Gather:
+    """Wait until ``topic`` holds at least ``count`` messages, then read them all.
+
+    The drone hovers meanwhile: its clock advances to the time of the message that
+    completed the count, and the wait adds to its latency (not to its path or energy).
+    """
+
+    topic: str
+    count: int
+
+
+Action = Hello | MoveTo | Beacon | RequestEstimates | Post | Gather
 
 
 # --- observations -------------------------------------------------------------------
@@ -210,7 +241,30 @@ class Estimates:
             _frozen(a)
 
 
-Observation = NeighbourTables | Arrived | BeaconHeard | Estimates
+@dataclass(frozen=True)
+class Mailbox:
+    """The messages of one ground-station topic, in the order they were posted.
+
+    Attributes
+    ----------
+    topic : the topic read.
+    senders : the posting drone of each message.
+    messages : the messages, as posted.
+    """
+
+    topic: str
+    senders: tuple[int, ...]
+    messages: tuple[Any, ...]
+
+    def from_drone(self, drone: int) -> Any:
+        """The first message that ``drone`` posted here (None if none)."""
+        for sender, message in zip(self.senders, self.messages, strict=True):
+            if sender == drone:
+                return message
+        return None
+
+
+Observation = NeighbourTables | Arrived | BeaconHeard | Estimates | Mailbox
 
 #: What ``Planner.plan`` returns: a generator of actions, sent observations, whose return
 #: value (a dict of JSON-able facts, e.g. the planned length) lands in the result.

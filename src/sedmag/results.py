@@ -51,13 +51,19 @@ class DroneStats:
     path_length_m : distance flown L, m.
     beacon_points : beacons broadcast N_B.
     energy_j : ``L * e_tp + N_B * e_b``, J.
-    latency_s : ``N_B * t_b + L / v``, s.
+    latency_s : ``N_B * t_b + L / v + wait_s``, s (eq. 3 plus the time spent waiting
+        for other drones at the ground station, zero for a lone drone).
+    wait_s : time hovering for ground-station messages, s.
+    sensors_assigned : sensors this drone was responsible for, as its planner reports
+        (None if the planner does not split the field).
     """
 
     path_length_m: float
     beacon_points: int
     energy_j: float
     latency_s: float
+    wait_s: float = 0.0
+    sensors_assigned: int | None = None
 
 
 def _clean(value: float) -> float | None:

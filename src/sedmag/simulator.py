@@ -14,6 +14,7 @@ per drone). No global random state is touched.
 
 from __future__ import annotations
 
+import copy
 import heapq
 import math
 import time
@@ -35,12 +36,15 @@ from sedmag.protocol import (
     Beacon,
     BeaconHeard,
     Estimates,
+    Gather,
     Hello,
+    Mailbox,
     MissionBrief,
     MoveTo,
     NeighbourTables,
     Observation,
     Planner,
+    Post,
     RequestEstimates,
 )
 from sedmag.radio import candidate_range, hears, measure_distance, slant_to_ground
@@ -194,7 +198,40 @@ class _Drone:
     path_m: float = 0.0
     beacons: int = 0
     clock_s: float = 0.0
+    wait_s: float = 0.0
     step: int = 0
+
+
+class _GroundStation:
+    """The drones' shared message board (:class:`~sedmag.protocol.Post`,
+    :class:`~sedmag.protocol.Gather`) and the drones blocked on it."""
+
+    def __init__(self) -> None:
+        self._board: dict[str, list[tuple[int, float, Any]]] = {}
+        self.waiting: dict[int, Gather] = {}
+
+    def mailbox(self, topic: str, count: int | None = None) -> Mailbox:
+        entries = self._board.get(topic, [])[:count]
+        return Mailbox(topic, tuple(e[0] for e in entries), tuple(e[2] for e in entries))
+
+    def post(self, drone: int, clock_s: float, action: Post) -> None:
+        self._board.setdefault(action.topic, []).append(
+            (drone, clock_s, copy.deepcopy(action.message)))
+
+    def ready_at(self, gather: Gather) -> float | None:
+        """Mission time (s) at which ``gather`` can be answered, None if not yet."""
+        entries = self._board.get(gather.topic, [])
+        return entries[gather.count - 1][1] if len(entries) >= gather.count else None
+
+    def released(self) -> list[tuple[int, float, Gather]]:
+        """Waiting drones whose topic is now full, with the time they may go on."""
+        out = []
+        for i, gather in sorted(self.waiting.items()):
+            at = self.ready_at(gather)
+            if at is not None:
+                out.append((i, at, gather))
+                del self.waiting[i]
+        return out
 
 
 def build_deployment(scenario: Scenario, rng: np.random.Generator) -> Deployment:
@@ -264,8 +301,12 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
     limit = max_actions if max_actions is not None else 200 * world.size + 10_000
     ids = deployment.ids
     heap = [(0.0, i) for i in range(len(gens))]
+    station = _GroundStation()
     planning_s, actions = 0.0, 0
-    while heap:
+    while heap or station.waiting:
+        if not heap:
+            raise PlannerError(f"planner {planner.name!r}: drones {sorted(station.waiting)} "
+                               f"wait for ground-station messages that never come")
         _, i = heapq.heappop(heap)
         t0 = time.perf_counter()
         try:
@@ -278,8 +319,23 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
         actions += 1
         if actions > limit:
             raise PlannerError(f"planner {planner.name!r} did not finish within {limit} actions")
-        pending[i] = _execute(world, drones[i], i, action, scenario, trace, ids)
-        heapq.heappush(heap, (drones[i].clock_s, i))
+        if isinstance(action, Gather):
+            if not (isinstance(action.count, int) and 1 <= action.count <= len(gens)):
+                raise PlannerError(f"Gather count {action.count!r} must be 1..{len(gens)}")
+            station.waiting[i] = action
+        elif isinstance(action, Post):
+            station.post(i, drones[i].clock_s, action)
+            pending[i] = station.mailbox(action.topic)
+            heapq.heappush(heap, (drones[i].clock_s, i))
+        else:
+            pending[i] = _execute(world, drones[i], i, action, scenario, trace, ids)
+            heapq.heappush(heap, (drones[i].clock_s, i))
+        for j, at, gather in station.released():
+            wait = max(at - drones[j].clock_s, 0.0)
+            drones[j].clock_s += wait
+            drones[j].wait_s += wait
+            pending[j] = station.mailbox(gather.topic, gather.count)
+            heapq.heappush(heap, (drones[j].clock_s, j))
     return _result(scenario, planner, seed, world, deployment, drones, trace, info,
                    planning_s, time.perf_counter() - wall0)
 
@@ -335,8 +391,10 @@ def _result(scenario: Scenario, planner: Planner, seed: int, world: World,
     per_drone = tuple(
         DroneStats(path_length_m=d.path_m, beacon_points=d.beacons,
                    energy_j=d.path_m * cfg.move_energy_j_per_m + d.beacons * cfg.beacon_energy_j,
-                   latency_s=d.beacons * cfg.beacon_airtime_s + d.path_m / cfg.speed_mps)
-        for d in drones)
+                   latency_s=d.beacons * cfg.beacon_airtime_s + d.path_m / cfg.speed_mps
+                   + d.wait_s, wait_s=d.wait_s,
+                   sensors_assigned=_assigned(facts))
+        for d, facts in zip(drones, info, strict=True))
     localized_ratio = float(world.localized.mean())
     received = world.received()
     planner_info: dict[str, Any] = info[0] if len(info) == 1 else {"drones": info}
@@ -355,6 +413,11 @@ def _result(scenario: Scenario, planner: Planner, seed: int, world: World,
         ids=deployment.ids, true_positions=deployment.positions, estimates=estimates,
         localized=world.localized.copy(), beacons_received=received,
         links=world.true_links, region=vertices(deployment.region), trace=tuple(trace))
+
+
+def _assigned(facts: dict[str, Any]) -> int | None:
+    value = facts.get("sensors_assigned")
+    return int(value) if isinstance(value, (int, np.integer)) else None
 
 
 def _scenario_summary(scenario: Scenario, deployment: Deployment) -> dict[str, Any]:

@@ -13,7 +13,6 @@ from collections.abc import Generator, Iterator
 
 import numpy as np
 
-from sedmag.errors import PlannerError
 from sedmag.protocol import (
     Action,
     Arrived,
@@ -29,17 +28,9 @@ from sedmag.protocol import (
 )
 from sedmag.radio import ground_to_slant
 
-__all__ = ["DroneControl", "first_contact", "require_single_drone", "spiral_points"]
+__all__ = ["DroneControl", "first_contact", "spiral_points"]
 
 Step = Generator[Action, Observation, object]
-
-
-def require_single_drone(name: str, brief: MissionBrief) -> None:
-    """Raise :class:`~sedmag.errors.PlannerError` unless ``brief`` is a one-drone mission
-    (for planners that have no way to split the sensors among drones)."""
-    if brief.drone_count > 1:
-        raise PlannerError(f"planner {name!r} flies a single drone; got "
-                           f"drones={brief.drone_count}")
 
 
 class DroneControl:

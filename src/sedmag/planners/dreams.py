@@ -48,7 +48,6 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import minimum_spanning_tree
 
 from sedmag.errors import ConfigError
-from sedmag.planners.base import require_single_drone
 from sedmag.planners.visits import SensorVisits
 from sedmag.planners.wsa import wsa_search
 from sedmag.protocol import Action, BeaconHeard, MissionBrief, Observation, PlanGenerator
@@ -129,15 +128,9 @@ class DreamsPlanner:
             raise ConfigError(f"sweep_radius_m={self.sweep_radius_m} must be > 0 m")
 
     def plan(self, brief: MissionBrief, rng: np.random.Generator) -> PlanGenerator:
-        """Fly one DREAMS mission (see the module docstring).
-
-        Raises
-        ------
-        PlannerError
-            For more than one drone: DREAMS (and the paper's use of it) is single-drone;
-            several drones would each traverse the whole network.
-        """
-        require_single_drone(self.name, brief)
+        """Fly one drone's DREAMS mission (see the module docstring). The paper flies
+        DREAMS with one drone; with several, each traverses its own cell of the
+        ground-station split (:mod:`sedmag.planners.sectors`), as SEDMAG's drones do."""
         return _Dreams(self, brief, rng).run()
 
 
@@ -166,14 +159,16 @@ class _Dreams(SensorVisits):
         self.graph = local_mst_links(self.tables.links) if self.options.local_mst \
             else self.tables.links
         heard, legs = yield from self.first_contact()
-        if heard is None:
-            return {"found_sensor": False, "search_legs": legs}
-        root = int(heard.sensors[np.argmin(heard.ground_distances_m)])
-        d0 = float(heard.ground_distances_m[heard.sensors == root][0])
+        root = yield from self.claim(heard, np.ones(n, dtype=bool))
+        if root is None or heard is None:
+            return {"found_sensor": False, "search_legs": legs, **self.split_facts()}
+        d0 = heard.distance_of(root)
+        assert d0 is not None  # a drone's root is one of its first contact's repliers
         self._record((yield from wsa_search(self.drone, root, heard.position, d0, self.rng)),
                      root)
         self.searches += 1
-        visited = np.zeros(n, dtype=bool)
+        visited = np.ones(n, dtype=bool)  # other drones' sensors count as visited
+        visited[self.mine] = False
         visited[root] = True
         backtracks = yield from self.traverse(root, visited)
         swept = yield from self.final_sweep()
@@ -185,6 +180,7 @@ class _Dreams(SensorVisits):
             "backtracks": backtracks,
             "traversal_links": int(self.graph.nnz // 2),
             "final_sweep_visits": swept,
+            **self.split_facts(),
         }
 
     # --- phase 1: random legs ----------------------------------------------------------

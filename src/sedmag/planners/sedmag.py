@@ -9,10 +9,14 @@
    P's believed position + estimated link P-target), fly there and beacon so the target
    reports ``d0`` (reusing the last beacon if it was sent there and the target heard it),
    then run WSA (:mod:`sedmag.planners.wsa`).
-5. Final sweep: ask every sensor; for each one still unlocalized, search it from a
+5. Final sweep: ask every sensor the drone serves; for each one still unlocalized, search it from a
    reached neighbour if it was never reached itself, else beacon at the corners of a
    small triangle about its believed position; repeat while a round makes progress, at
    most ``sweep_rounds`` rounds. A connected deployment thus ends 100 % localized.
+
+With several drones (``--drones M``) each drone starts at its sector's centre, the
+drones split the sensors through the ground station (:mod:`sedmag.planners.sectors`)
+and each runs steps 3-5 over its own cell.
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from sedmag.ordering import visiting_order
-from sedmag.planners.base import first_contact, require_single_drone
+from sedmag.planners.base import first_contact
 from sedmag.planners.visits import SensorVisits
 from sedmag.planners.wsa import wsa_search
 from sedmag.protocol import MissionBrief, PlanGenerator
@@ -54,15 +58,8 @@ class SedmagPlanner:
     sweep_radius_m: float = 2.0
 
     def plan(self, brief: MissionBrief, rng: np.random.Generator) -> PlanGenerator:
-        """Fly one SEDMAG mission (see the module docstring).
-
-        Raises
-        ------
-        PlannerError
-            For more than one drone: splitting the sensors among drones needs the
-            sector assignment of the multi-drone planners.
-        """
-        require_single_drone(self.name, brief)
+        """Fly one drone's SEDMAG mission (see the module docstring); with several drones
+        each serves its own cell (:mod:`sedmag.planners.sectors`)."""
         return _Sedmag(self, brief, rng).run()
 
 
@@ -74,15 +71,18 @@ class _Sedmag(SensorVisits):
     def run(self) -> PlanGenerator:
         yield from self.hello()
         heard = yield from first_contact(self.drone)
-        if heard is None:
-            return {"found_sensor": False}
-        root = int(heard.sensors[np.argmin(heard.ground_distances_m)])
-        order = visiting_order(self.tables.links, root, method=self.options.order_method,
-                               rng=self.rng, **self._order_options())
-        d0 = float(heard.ground_distances_m[heard.sensors == root][0])
+        root = yield from self.claim(heard, np.ones(self.tables.size, dtype=bool))
+        if root is None or heard is None:
+            return {"found_sensor": False, **self.split_facts()}
+        mine = self.mine
+        order = visiting_order(self.tables.links[mine][:, mine], int(np.searchsorted(mine, root)),
+                               method=self.options.order_method, rng=self.rng,
+                               **self._order_options())
+        d0 = heard.distance_of(root)
+        assert d0 is not None  # a drone's root is one of its first contact's repliers
         self._record((yield from wsa_search(self.drone, root, heard.position, d0, self.rng)),
                      root)
-        for target in order.order[1:].tolist():
+        for target in mine[order.order[1:]].tolist():
             yield from self.reach(int(target))  # a miss is retried by the final sweep
         swept = yield from self.final_sweep()
         return {
@@ -91,6 +91,7 @@ class _Sedmag(SensorVisits):
             "order_proved_optimal": order.proved_optimal,
             "root": int(self.tables.ids[root]),
             "final_sweep_visits": swept,
+            **self.split_facts(),
         }
 
     def _order_options(self) -> dict[str, Any]:

@@ -55,6 +55,7 @@ from sedmag.graph import graph_reduction
 from sedmag.localization import can_localize
 from sedmag.ordering import visiting_order
 from sedmag.planners.base import DroneControl, first_contact
+from sedmag.planners.sectors import Balancer
 from sedmag.planners.sedmag import SedmagPlanner, _Sedmag
 from sedmag.protocol import Action, Beacon, BeaconHeard, MissionBrief, Observation, PlanGenerator
 
@@ -166,6 +167,7 @@ class _Ssedmag(_Sedmag):
         self.kept = np.zeros(0, dtype=bool)
         self.anchor = np.zeros(0, dtype=bool)  # positions the drone relies on
         self.pending = np.zeros(0, dtype=np.int64)
+        self.served = np.zeros(0, dtype=bool)
 
     # --- what the drone learns -----------------------------------------------------
 
@@ -201,9 +203,8 @@ class _Ssedmag(_Sedmag):
         self.localized = np.zeros(n, dtype=bool)
         self.stale = np.zeros(n, dtype=bool)
         self.anchor = np.zeros(n, dtype=bool)
+        self.mine = np.arange(n)
         heard = yield from self._first_contact()
-        if heard is None:
-            return {"found_sensor": False}
         info: dict[str, Any] = {}
         if self.options.reduced:
             reduction = graph_reduction(self.tables.links)
@@ -212,20 +213,26 @@ class _Ssedmag(_Sedmag):
                         paper_rule_components=reduction.paper_components)
         else:
             kept = np.ones(n, dtype=bool)
-        heard_kept = kept[heard.sensors]
-        pool = heard.sensors[heard_kept] if heard_kept.any() else heard.sensors
-        dists = heard.ground_distances_m[heard_kept] if heard_kept.any() \
-            else heard.ground_distances_m
-        root = int(pool[np.argmin(dists)])
-        kept[root] = True  # a removed sensor keeps >= 2 fixed neighbours: still connected
-        index = np.flatnonzero(kept)
+        root = yield from self.claim(heard, kept, self._balancer())
+        if root is None or heard is None:
+            return {"found_sensor": False, **info, **self.split_facts()}
+        # a root is visited even if the reduction removed it; a removed sensor keeps >= 2
+        # fixed neighbours, so the kept graph stays connected
+        for r in (self.split.roots if self.split is not None else (root,)):
+            if r is not None:
+                kept[r] = True
+        mine = np.zeros(n, dtype=bool)
+        mine[self.mine] = True
+        index = np.flatnonzero(kept & mine)
         sub = self.tables.links[index][:, index]
         local_root = int(np.searchsorted(index, root))
         order = visiting_order(sub, local_root, method=self.options.order_method,
                                rng=self.rng, **self._order_options())
         self.kept = kept
+        self.served = mine
         self.pending = np.bincount(self.tables.links.indices[np.repeat(
-            kept, np.diff(self.tables.links.indptr))], minlength=n)  # kept nbrs not reached
+            kept & mine, np.diff(self.tables.links.indptr))], minlength=n)  # my kept
+        # neighbours not reached yet
         d0 = heard.distance_of(root)
         assert d0 is not None  # the root is chosen among the first beacon's hearers
         yield from self._reach_from(root, heard.position, d0)
@@ -243,8 +250,13 @@ class _Ssedmag(_Sedmag):
             "visited_in_order": int(index.size),
             "final_sweep_visits": swept,
             **{f"targets_{k}": v for k, v in self.counts.items()},
+            **self.split_facts(),
         })
         return info
+
+    def _balancer(self) -> Balancer | None:
+        """The balancing step of the multi-drone split (the balanced variant only)."""
+        return None
 
     def _first_contact(self) -> Generator[Action, Observation, BeaconHeard | None]:
         """Beacon at the start with growing power until a sensor answers (then the
@@ -260,7 +272,7 @@ class _Ssedmag(_Sedmag):
             return None
         for u in self.tables.neighbours(target).tolist():
             self.pending[u] -= 1
-            if self.kept[u] or self.pending[u] > 0:
+            if self.kept[u] or self.pending[u] > 0 or not self.served[u]:
                 continue
             yield from self._refresh()
             if not self._trusted(u):
@@ -380,12 +392,12 @@ class _Ssedmag(_Sedmag):
         previous = -1
         for _ in range(self.options.sweep_rounds):
             yield from self._refresh()
-            report = yield from self.drone.estimates(np.arange(self.tables.size))
+            report = yield from self.drone.estimates(self.mine)
             ok = report.localized
-            self.belief[ok] = report.positions[ok]
-            left = np.asarray([i for i in range(self.tables.size) if not self._trusted(i)],
+            self.belief[self.mine[ok]] = report.positions[ok]
+            left = np.asarray([i for i in self.mine.tolist() if not self._trusted(i)],
                               dtype=np.int64)
-            progress = self.tables.size - left.size
+            progress = self.mine.size - left.size
             if left.size == 0 or progress <= previous:
                 break
             previous = progress

@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Generator
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
 from sedmag.planners.base import DroneControl
+from sedmag.planners.sectors import Balancer, SectorAssignment, allocate_roots, claim_sensors
 from sedmag.planners.wsa import WsaOutcome, wsa_search
-from sedmag.protocol import Action, MissionBrief, NeighbourTables, Observation
+from sedmag.protocol import Action, BeaconHeard, MissionBrief, NeighbourTables, Observation
 
 __all__ = ["SensorVisits", "VisitOptions"]
 
@@ -44,7 +45,8 @@ class VisitOptions(Protocol):
 
 class SensorVisits:
     """One drone's mission state; ``belief`` is (N, 2) believed positions (m) of the
-    sensors it has reached, NaN elsewhere."""
+    sensors it has reached, NaN elsewhere; ``mine`` the indices of the sensors it serves
+    (all of them for a lone drone, its cell in a multi-drone mission)."""
 
     def __init__(self, options: VisitOptions, brief: MissionBrief,
                  rng: np.random.Generator) -> None:
@@ -53,13 +55,41 @@ class SensorVisits:
         self.rng = rng
         self.tables: NeighbourTables
         self.belief: np.ndarray
+        self.mine: np.ndarray
+        self.split: SectorAssignment | None = None
         self.searches = 0
 
     def hello(self) -> Generator[Action, Observation, NeighbourTables]:
         """Collect the neighbour tables; nothing is believed yet."""
         self.tables = yield from self.drone.hello()
         self.belief = np.full((self.tables.size, 2), np.nan)
+        self.mine = np.arange(self.tables.size)
         return self.tables
+
+    def claim(self, heard: BeaconHeard | None, eligible: np.ndarray,
+              balance: Balancer | None = None) -> Generator[Action, Observation, int | None]:
+        """Decide which sensors this drone serves (:mod:`sedmag.planners.sectors`) and
+        return its root: for a lone drone, the nearest (eligible first) replier of its
+        first contact, and every sensor; with several drones, the ground-station split.
+        None when the drone has no sensor to serve."""
+        if self.drone.brief.drone_count == 1:
+            if heard is None:
+                return None
+            return allocate_roots([(heard.sensors, heard.ground_distances_m)], eligible)[0]
+        self.split = yield from claim_sensors(self.drone, self.tables.links, heard, eligible,
+                                              balance)
+        self.mine = self.split.mine(self.drone.brief.drone)
+        return self.split.roots[self.drone.brief.drone]
+
+    def split_facts(self) -> dict[str, Any]:
+        """What a multi-drone drone reports: its sensor count, and for the coordinator
+        the split's facts (cell sizes, balancing moves); nothing for a lone drone."""
+        if self.split is None:
+            return {}
+        facts: dict[str, Any] = {"sensors_assigned": int(self.mine.size)}
+        if self.drone.brief.drone == 0:
+            facts["split"] = self.split.facts
+        return facts
 
     def _record(self, outcome: WsaOutcome, target: int) -> None:
         if outcome.found:
@@ -116,7 +146,7 @@ class SensorVisits:
         dropped so that the next round searches it afresh. Rounds repeat while they make
         progress, at most ``sweep_rounds``. Returns the number of sensor visits made."""
         visits = 0
-        everyone = np.arange(self.tables.size)
+        everyone = self.mine
         triangled = np.zeros(self.tables.size, dtype=bool)
         previous = None
         for _ in range(self.options.sweep_rounds):
