@@ -14,7 +14,11 @@ from typing import Any
 from sedmag.errors import PlannerError
 from sedmag.planners.dreams import DreamsPlanner
 from sedmag.planners.sedmag import SedmagPlanner
-from sedmag.planners.ssedmag import SsedmagPlanner, SsedmagReducedPlanner
+from sedmag.planners.ssedmag import (
+    SsedmagPlanner,
+    SsedmagReducedBalancedPlanner,
+    SsedmagReducedPlanner,
+)
 from sedmag.planners.static import (
     CirclesPlanner,
     DoubleScanPlanner,
@@ -31,6 +35,7 @@ PLANNERS: Mapping[str, Callable[..., Planner]] = MappingProxyType({
     "sedmag": SedmagPlanner,
     "ssedmag": SsedmagPlanner,
     "ssedmag-reduced": SsedmagReducedPlanner,
+    "ssedmag-reduced-balanced": SsedmagReducedBalancedPlanner,
     "zcurve": ZcurvePlanner,
     "dreams": DreamsPlanner,
     "scan": ScanPlanner,

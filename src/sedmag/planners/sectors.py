@@ -49,6 +49,7 @@ __all__ = [
     "allocate_roots",
     "graph_cells",
     "repair_cells",
+    "follow_nearest",
     "split_sensors",
     "claim_sensors",
 ]
@@ -120,12 +121,18 @@ def graph_cells(links: csr_matrix, roots: list[int | None], eligible: np.ndarray
                              min_only=True, return_predecessors=True)
     reached = sources >= 0
     owner[idx[reached]] = [drone_of_local[int(s)] for s in sources[reached]]
+    return follow_nearest(links, owner, eligible)
+
+
+def follow_nearest(links: csr_matrix, owner: np.ndarray, eligible: np.ndarray) -> np.ndarray:
+    """Give each sensor that is not eligible the owner of its nearest (by estimated link
+    length) owned eligible neighbour; -1 when it has none."""
+    owner = owner.copy()
     for v in np.flatnonzero(~eligible).tolist():
         nbrs = links.indices[links.indptr[v]:links.indptr[v + 1]]
         lengths = links.data[links.indptr[v]:links.indptr[v + 1]]
-        ok = owner[nbrs] >= 0
-        if ok.any():
-            owner[v] = owner[nbrs[ok][np.argmin(lengths[ok])]]
+        ok = eligible[nbrs] & (owner[nbrs] >= 0)
+        owner[v] = owner[nbrs[ok][np.argmin(lengths[ok])]] if ok.any() else -1
     return owner
 
 
@@ -206,6 +213,7 @@ def split_sensors(links: csr_matrix, contacts: list[tuple[np.ndarray, np.ndarray
     facts: dict[str, Any] = {"cells_initial": _cell_sizes(owner, eligible, len(roots))}
     if balance is not None:
         owner, balance_facts = balance(links, owner, list(roots), eligible)
+        owner = follow_nearest(links, owner, eligible)
         facts.update(balance_facts)
     owner, repaired = repair_cells(links, owner, list(roots), eligible)
     facts.update(cells=_cell_sizes(owner, eligible, len(roots)), repaired=repaired)

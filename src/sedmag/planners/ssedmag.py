@@ -47,19 +47,23 @@ from __future__ import annotations
 import math
 from collections.abc import Generator
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 import numpy as np
 
+from sedmag.errors import ConfigError
 from sedmag.graph import graph_reduction
 from sedmag.localization import can_localize
 from sedmag.ordering import visiting_order
+from sedmag.planners.balancing import PREDICTORS, balance_cells
 from sedmag.planners.base import DroneControl, first_contact
 from sedmag.planners.sectors import Balancer
 from sedmag.planners.sedmag import SedmagPlanner, _Sedmag
 from sedmag.protocol import Action, Beacon, BeaconHeard, MissionBrief, Observation, PlanGenerator
 
-__all__ = ["SsedmagPlanner", "SsedmagReducedPlanner", "circle_candidates"]
+__all__ = ["SsedmagPlanner", "SsedmagReducedPlanner", "SsedmagReducedBalancedPlanner",
+           "circle_candidates"]
 
 Step = Generator[Action, Observation, Any]
 
@@ -124,6 +128,9 @@ class SsedmagPlanner(SedmagPlanner):
     margin_m : slack of the neighbourhood test of two-beacon localization, m.
     min_baseline_m : two waypoints closer than this do not make a two-beacon fix, m.
     merge_m : candidates closer than this are one point, m.
+    balance : with several drones, balance the cells' predicted localization times
+        (:mod:`sedmag.planners.balancing`): ``"none"``, ``"paper"`` (the paper's
+        statistical estimate) or ``"tour"`` (planned route plus expected search cost).
     """
 
     name: str = "ssedmag"
@@ -135,9 +142,16 @@ class SsedmagPlanner(SedmagPlanner):
     margin_m: float = 1.0
     min_baseline_m: float = 1.0
     merge_m: float = 0.3
+    balance: str = "none"
+
+    def __post_init__(self) -> None:
+        if self.balance not in ("none", *PREDICTORS):
+            raise ConfigError(f"balance={self.balance!r} is unknown; use 'none', "
+                              + ", ".join(repr(p) for p in PREDICTORS))
 
     def plan(self, brief: MissionBrief, rng: np.random.Generator) -> PlanGenerator:
-        """Fly one SSEDMAG mission (see the module docstring)."""
+        """Fly one drone's SSEDMAG mission (see the module docstring); with several
+        drones each serves its own cell (:mod:`sedmag.planners.sectors`)."""
         return _Ssedmag(self, brief, rng).run()
 
 
@@ -148,6 +162,16 @@ class SsedmagReducedPlanner(SsedmagPlanner):
 
     name: str = "ssedmag-reduced"
     reduced: bool = True
+
+
+@dataclass(frozen=True)
+class SsedmagReducedBalancedPlanner(SsedmagPlanner):
+    """SSEDMAG-reduced with localization-time balancing between drones (paper
+    Sec. III-C, :mod:`sedmag.planners.balancing`); with one drone it is SSEDMAG-reduced."""
+
+    name: str = "ssedmag-reduced-balanced"
+    reduced: bool = True
+    balance: str = "paper"
 
 
 class _Ssedmag(_Sedmag):
@@ -255,8 +279,12 @@ class _Ssedmag(_Sedmag):
         return info
 
     def _balancer(self) -> Balancer | None:
-        """The balancing step of the multi-drone split (the balanced variant only)."""
-        return None
+        """The balancing step of the multi-drone split (``balance`` option), if any."""
+        if self.options.balance == "none":
+            return None
+        return partial(balance_cells, predictor=self.options.balance,
+                       range_m=self.drone.ground_sensor_range_m,
+                       speed_mps=self.drone.brief.drone_config.speed_mps)
 
     def _first_contact(self) -> Generator[Action, Observation, BeaconHeard | None]:
         """Beacon at the start with growing power until a sensor answers (then the
