@@ -75,7 +75,6 @@ BAD_FILES = {
     (["--deployment", "/no/such/file.txt"], "no such file"),
     (["--sigma", "-1"], "sigma_db=-1"),
     (["-o", "no_such_option=1"], "unexpected keyword"),
-    (["--drones", "2"], "single drone"),
     (["--json", "/no/such/dir/m.json"], "does not exist"),
     (["--json", "/proc/m.json"], "cannot write /proc/m.json"),
 ])

@@ -39,6 +39,7 @@ def test_a_failed_triangle_drops_the_belief_and_searches_afresh():
     links = csr_matrix(np.array([[0.0, 8.0], [8.0, 0.0]]))
     visits.tables = NeighbourTables(np.array([10, 11]), links)
     visits.belief = np.array([[50.0, 50.0], [5.0, 5.0]])  # sensor 0's belief is wrong
+    visits.mine = np.arange(2)
     localized = np.array([False, True])
     gen = visits.final_sweep()
     actions = [next(gen)]

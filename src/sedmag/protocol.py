@@ -42,6 +42,7 @@ __all__ = [
     "MoveTo",
     "Beacon",
     "RequestEstimates",
+    "RequestBeacons",
     "Post",
     "Gather",
     "Action",
@@ -49,6 +50,7 @@ __all__ = [
     "Arrived",
     "BeaconHeard",
     "Estimates",
+    "BeaconLists",
     "Mailbox",
     "Observation",
     "Planner",
@@ -126,6 +128,14 @@ class RequestEstimates:
 
 
 @dataclass(frozen=True)
+class RequestBeacons:
+    """Ask sensors ``indices`` for the beacons they hold (each sensor keeps every beacon
+    it heard, from any drone, for its own trilateration)."""
+
+    indices: tuple[int, ...]
+
+
+@dataclass(frozen=True)
 class Post:
     """Leave ``message`` (JSON-able data the drone knows) at the ground station under
     ``topic``. Free and instantaneous; answered by the topic's :class:`Mailbox`."""
@@ -146,7 +156,7 @@ class Gather:
     count: int
 
 
-Action = Hello | MoveTo | Beacon | RequestEstimates | Post | Gather
+Action = Hello | MoveTo | Beacon | RequestEstimates | RequestBeacons | Post | Gather
 
 
 # --- observations -------------------------------------------------------------------
@@ -241,6 +251,26 @@ class Estimates:
             _frozen(a)
 
 
+@dataclass(frozen=True, eq=False)
+class BeaconLists:
+    """Answer to :class:`RequestBeacons`.
+
+    Attributes
+    ----------
+    indices : (K,) the sensors asked.
+    beacons : K arrays of shape (B_i, 3): for each beacon sensor ``indices[i]`` holds,
+        in the order it heard them, the beacon's position x, y (m) and the sensor's
+        RSS-estimated ground distance to it (m).
+    """
+
+    indices: np.ndarray
+    beacons: tuple[np.ndarray, ...]
+
+    def __post_init__(self) -> None:
+        for a in (self.indices, *self.beacons):
+            _frozen(a)
+
+
 @dataclass(frozen=True)
 class Mailbox:
     """The messages of one ground-station topic, in the order they were posted.
@@ -264,7 +294,7 @@ class Mailbox:
         return None
 
 
-Observation = NeighbourTables | Arrived | BeaconHeard | Estimates | Mailbox
+Observation = NeighbourTables | Arrived | BeaconHeard | Estimates | BeaconLists | Mailbox
 
 #: What ``Planner.plan`` returns: a generator of actions, sent observations, whose return
 #: value (a dict of JSON-able facts, e.g. the planned length) lands in the result.

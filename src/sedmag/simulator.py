@@ -35,6 +35,7 @@ from sedmag.protocol import (
     Arrived,
     Beacon,
     BeaconHeard,
+    BeaconLists,
     Estimates,
     Gather,
     Hello,
@@ -45,6 +46,7 @@ from sedmag.protocol import (
     Observation,
     Planner,
     Post,
+    RequestBeacons,
     RequestEstimates,
 )
 from sedmag.radio import candidate_range, hears, measure_distance, slant_to_ground
@@ -182,11 +184,26 @@ class World:
         mask, w, _ = self._gather(np.arange(self.size))
         return position_crlb(positions, w, mask, self._h, self._scenario.radio)
 
-    def report(self, indices: tuple[int, ...]) -> Estimates:
-        """Answer a :class:`~sedmag.protocol.RequestEstimates`."""
+    def beacon_lists(self, indices: tuple[int, ...]) -> BeaconLists:
+        """Answer a :class:`~sedmag.protocol.RequestBeacons`: each sensor's beacons as
+        (x, y, measured ground distance) rows, m."""
+        idx = self._known(indices)
+        out = []
+        for s in idx.tolist():
+            rx = np.asarray(self._rx_of[s], dtype=np.int64)
+            ground = slant_to_ground(self._rx_s[rx], self._h)
+            out.append(np.column_stack([self._rx_w[rx], ground]))
+        return BeaconLists(idx, tuple(out))
+
+    def _known(self, indices: tuple[int, ...]) -> np.ndarray:
         idx = np.asarray(indices, dtype=np.int64)
         if idx.size and (idx.min() < 0 or idx.max() >= self.size):
-            raise PlannerError(f"estimates requested for unknown sensor indices {indices}")
+            raise PlannerError(f"request names unknown sensor indices {indices}")
+        return idx
+
+    def report(self, indices: tuple[int, ...]) -> Estimates:
+        """Answer a :class:`~sedmag.protocol.RequestEstimates`."""
+        idx = self._known(indices)
         return Estimates(idx, self.localized[idx].copy(), self.estimates(idx).copy())
 
 
@@ -368,6 +385,8 @@ def _execute(world: World, drone: _Drone, index: int, action: Any, scenario: Sce
         return world.hello()
     if isinstance(action, RequestEstimates):
         return world.report(tuple(action.indices))
+    if isinstance(action, RequestBeacons):
+        return world.beacon_lists(tuple(action.indices))
     raise PlannerError(f"unknown action {action!r}; planners yield sedmag.protocol actions")
 
 

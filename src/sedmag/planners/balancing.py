@@ -117,7 +117,7 @@ def balance_cells(links: csr_matrix, owner: np.ndarray, roots: list[int | None],
     Returns
     -------
     The new owner array, and facts: predicted times before and after (s), the moves
-    ``[sensor index, from, to]`` and the end regions found helpless.
+    ``[sensor index, from, to]`` and the (source, end) pairs found helpless at least once.
     """
     owner = owner.copy()
     drones = len(roots)
@@ -153,7 +153,8 @@ def balance_cells(links: csr_matrix, owner: np.ndarray, roots: list[int | None],
             move = _helpful_move(links, cell, members(end), owner, rows, cols, crossing,
                                  source, end, roots[source], times, predict)
             if move is None:
-                helpless.append([source, end])
+                if [source, end] not in helpless:
+                    helpless.append([source, end])
                 continue
             v, t_source, t_end = move
             owner[v] = end

@@ -60,7 +60,18 @@ from sedmag.planners.balancing import PREDICTORS, balance_cells
 from sedmag.planners.base import DroneControl, first_contact
 from sedmag.planners.sectors import Balancer
 from sedmag.planners.sedmag import SedmagPlanner, _Sedmag
-from sedmag.protocol import Action, Beacon, BeaconHeard, MissionBrief, Observation, PlanGenerator
+from sedmag.protocol import (
+    Action,
+    Beacon,
+    BeaconHeard,
+    BeaconLists,
+    Gather,
+    MissionBrief,
+    Observation,
+    PlanGenerator,
+    Post,
+    RequestBeacons,
+)
 
 __all__ = ["SsedmagPlanner", "SsedmagReducedPlanner", "SsedmagReducedBalancedPlanner",
            "circle_candidates"]
@@ -205,6 +216,23 @@ class _Ssedmag(_Sedmag):
         # every localized hearer re-solves with the new beacon: its estimate is stale
         self.stale[heard.sensors[self.localized[heard.sensors]]] = True
 
+    def _sync(self, indices: np.ndarray) -> Step:
+        """With several drones, learn what ``indices`` heard from the *other* drones too:
+        ask them for their localization state and the beacons they hold, which replace
+        this drone's log of them. A lone drone's log is already complete."""
+        if self.drone.brief.drone_count == 1 or indices.size == 0:
+            return None
+        report = yield from self.drone.estimates(indices)
+        lists = yield RequestBeacons(tuple(int(i) for i in indices))
+        assert isinstance(lists, BeaconLists)
+        self.localized[indices] = report.localized
+        ok = report.localized
+        self.belief[indices[ok]] = report.positions[ok]
+        self.stale[indices] = False
+        for i, rows in zip(lists.indices.tolist(), lists.beacons, strict=True):
+            self.log[i] = [(float(x), float(y), float(d)) for x, y, d in rows.tolist()]
+        return None
+
     def _refresh(self) -> Step:
         """Fetch the estimates of localized sensors that heard a beacon since the last
         fetch."""
@@ -254,9 +282,10 @@ class _Ssedmag(_Sedmag):
                                rng=self.rng, **self._order_options())
         self.kept = kept
         self.served = mine
+        # kept neighbours not reached yet; those of other drones never count down, so a
+        # removed sensor on a cell border is left to the final sweep
         self.pending = np.bincount(self.tables.links.indices[np.repeat(
-            kept & mine, np.diff(self.tables.links.indptr))], minlength=n)  # my kept
-        # neighbours not reached yet
+            kept, np.diff(self.tables.links.indptr))], minlength=n)
         d0 = heard.distance_of(root)
         assert d0 is not None  # the root is chosen among the first beacon's hearers
         yield from self._reach_from(root, heard.position, d0)
@@ -264,6 +293,11 @@ class _Ssedmag(_Sedmag):
         for target in index[order.order[1:]].tolist():
             yield from self.reach(int(target))
             yield from self._reached(int(target))
+        if self.drone.brief.drone_count > 1:
+            # sweep only once every drone has flown its order: a border sensor may
+            # localize from the beacons of its other neighbours' drone
+            yield Post("ordered", None)
+            yield Gather("ordered", self.drone.brief.drone_count)
         swept = yield from self.final_sweep()
         swept += yield from super().final_sweep()  # safety net: anyone unlocalized
         info.update({
@@ -399,6 +433,7 @@ class _Ssedmag(_Sedmag):
     def _shortcut(self, target: int, *, count: bool = True) -> Generator[
             Action, Observation, bool | None]:
         """Cases 1 and 2 of the module docstring; None when neither applies."""
+        yield from self._sync(np.array([target]))
         yield from self._refresh()
         if self._trusted(target):
             if count:
@@ -419,6 +454,7 @@ class _Ssedmag(_Sedmag):
         visits = 0
         previous = -1
         for _ in range(self.options.sweep_rounds):
+            yield from self._sync(self.mine)
             yield from self._refresh()
             report = yield from self.drone.estimates(self.mine)
             ok = report.localized
