@@ -50,7 +50,7 @@ from sedmag.protocol import (
     RequestEstimates,
 )
 from sedmag.radio import candidate_range, hears, measure_distance, slant_to_ground
-from sedmag.regions import grid_sectors, make_region, vertices
+from sedmag.regions import equal_area_sectors, make_region, vertices
 from sedmag.results import DroneStats, MissionResult, TraceRow, summarize_errors
 
 __all__ = ["World", "build_deployment", "run_mission"]
@@ -266,7 +266,7 @@ def build_deployment(scenario: Scenario, rng: np.random.Generator) -> Deployment
 
 
 def _briefs(scenario: Scenario, region: shapely.Polygon) -> list[MissionBrief]:
-    sectors = grid_sectors(region, scenario.drones) if scenario.drones > 1 else [region]
+    sectors = equal_area_sectors(region, scenario.drones) if scenario.drones > 1 else [region]
     out = []
     for i, sector in enumerate(sectors):
         c = sector.centroid if sector.contains(sector.centroid) else sector.point_on_surface()
