@@ -12,6 +12,6 @@ def test_registered_planner_conforms(name):
 
 
 def test_every_contract_name_is_registered():
-    required = {"sedmag", "ssedmag", "ssedmag-reduced", "zcurve", "dreams"}
-    # ssedmag-reduced-balanced is the multi-drone issue's; the rest must be here now.
+    required = {"sedmag", "ssedmag", "ssedmag-reduced", "ssedmag-reduced-balanced", "zcurve",
+                "dreams"}  # SPEC section 7
     assert required <= set(planner_names())

@@ -88,6 +88,7 @@ class MissionResult:
     planning_time_s : wall time spent inside the planner, s.
     wall_time_s : wall time of the whole mission, s.
     planner_info : what the planner reported (e.g. planned length of its order).
+    sectors : each drone's sector (polygon vertices, m), where it started.
     """
 
     planner: str
@@ -118,6 +119,7 @@ class MissionResult:
     links: csr_matrix = field(repr=False)
     region: tuple[tuple[float, float], ...] = field(repr=False)
     trace: tuple[TraceRow, ...] = field(repr=False)
+    sectors: tuple[tuple[tuple[float, float], ...], ...] = field(default=(), repr=False)
 
     def metrics(self) -> dict[str, Any]:
         """The metrics JSON object (SPEC section 7), JSON-safe (NaN becomes null)."""

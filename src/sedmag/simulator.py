@@ -353,7 +353,7 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
             drones[j].wait_s += wait
             pending[j] = station.mailbox(gather.topic, gather.count)
             heapq.heappush(heap, (drones[j].clock_s, j))
-    return _result(scenario, planner, seed, world, deployment, drones, trace, info,
+    return _result(scenario, planner, seed, world, deployment, briefs, drones, trace, info,
                    planning_s, time.perf_counter() - wall0)
 
 
@@ -399,7 +399,8 @@ def _target_id(target: int | None, ids: np.ndarray) -> int | None:
 
 
 def _result(scenario: Scenario, planner: Planner, seed: int, world: World,
-            deployment: Deployment, drones: list[_Drone], trace: list[TraceRow],
+            deployment: Deployment, briefs: list[MissionBrief], drones: list[_Drone],
+            trace: list[TraceRow],
             info: list[dict[str, Any]], planning_s: float, wall_s: float) -> MissionResult:
     cfg = scenario.drone
     n = world.size
@@ -431,7 +432,8 @@ def _result(scenario: Scenario, planner: Planner, seed: int, world: World,
         scenario=_scenario_summary(scenario, deployment), planner_info=planner_info,
         ids=deployment.ids, true_positions=deployment.positions, estimates=estimates,
         localized=world.localized.copy(), beacons_received=received,
-        links=world.true_links, region=vertices(deployment.region), trace=tuple(trace))
+        links=world.true_links, region=vertices(deployment.region), trace=tuple(trace),
+        sectors=tuple(b.sector for b in briefs))
 
 
 def _assigned(facts: dict[str, Any]) -> int | None:
