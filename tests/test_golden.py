@@ -20,6 +20,7 @@ from typing import Any
 import pytest
 
 from sedmag import Scenario, get_planner, run_mission
+from sedmag.checks import without_wall_times
 from sedmag.planners import planner_names
 
 GOLDEN = pathlib.Path(__file__).parent / "golden" / "metrics.json"
@@ -27,16 +28,8 @@ SEEDS = (0, 1)
 SCENARIO = Scenario(sensors=60, region=((0.0, 0.0), (60.0, 0.0), (60.0, 60.0), (0.0, 60.0)))
 
 
-def _without_times(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {k: _without_times(v) for k, v in value.items() if not k.endswith("_time_s")}
-    if isinstance(value, list):
-        return [_without_times(v) for v in value]
-    return value
-
-
 def _measure(name: str, seed: int) -> dict[str, Any]:
-    return _without_times(run_mission(SCENARIO, get_planner(name), seed=seed).metrics())
+    return without_wall_times(run_mission(SCENARIO, get_planner(name), seed=seed).metrics())
 
 
 def _differences(want: Any, got: Any, where: str = "") -> list[str]:

@@ -15,7 +15,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from sedmag import Scenario, get_planner, run_mission
-from sedmag.checks import check_planner
+from sedmag.checks import check_planner, without_wall_times
 from sedmag.errors import PlannerError
 from sedmag.planners.balancing import balance_cells, predict_cell_time
 from sedmag.planners.sectors import allocate_roots, graph_cells, repair_cells, split_sensors
@@ -71,8 +71,7 @@ def test_multi_drone_missions_pass_the_conformance_check(name):
 def _metrics_text(args: tuple[str, int]) -> str:
     name, drones = args
     r = run_mission(Scenario(sensors=120, drones=drones), get_planner(name), seed=2)
-    m = {k: v for k, v in r.metrics().items() if not k.endswith("_time_s")}
-    return json.dumps(m, default=str) + r.trace_csv()
+    return json.dumps(without_wall_times(r.metrics())) + r.trace_csv()
 
 
 def test_same_bytes_with_any_drones_in_worker_processes():

@@ -48,7 +48,7 @@ from sedmag.protocol import (
 )
 from sedmag.results import MissionResult
 
-__all__ = ["PlannerCheckError", "check_planner", "check_result"]
+__all__ = ["PlannerCheckError", "check_planner", "check_result", "without_wall_times"]
 
 #: Types that hold the truth; none may be reachable from a planner's inputs.
 _TRUTH_TYPE_NAMES = frozenset({"World", "Deployment", "cKDTree", "KDTree", "MissionResult"})
@@ -269,11 +269,14 @@ def check_result(result: MissionResult, scenario: Scenario) -> None:
         raise PlannerCheckError(f"{name}: localized/failure ratios are inconsistent")
 
 
-def _without_wall_times(metrics: dict[str, Any]) -> dict[str, Any]:
-    out = {k: v for k, v in metrics.items() if not k.endswith("_time_s")}
-    if isinstance(out.get("planner_info"), dict):
-        out["planner_info"] = _without_wall_times(out["planner_info"])
-    return out
+def without_wall_times(value: Any) -> Any:
+    """``value`` (metrics, or any part of them) without its ``*_time_s`` fields, at any
+    depth: what must be identical for the same seed."""
+    if isinstance(value, dict):
+        return {k: without_wall_times(v) for k, v in value.items() if not k.endswith("_time_s")}
+    if isinstance(value, list):
+        return [without_wall_times(v) for v in value]
+    return value
 
 
 def check_planner(planner: Planner, *, scenario: Scenario | None = None,
@@ -299,7 +302,7 @@ def check_planner(planner: Planner, *, scenario: Scenario | None = None,
             _check_no_truth(rec, result, scenario, name)
         check_result(result, scenario)
         again = run_mission(scenario, planner, seed=seed)
-        if _without_wall_times(again.metrics()) != _without_wall_times(result.metrics()):
+        if without_wall_times(again.metrics()) != without_wall_times(result.metrics()):
             raise PlannerCheckError(f"{name}: seed {seed} gave different metrics on a rerun")
         all_recordings.extend(recordings)
     _replay_elsewhere(planner, all_recordings, name)

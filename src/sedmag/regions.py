@@ -65,6 +65,11 @@ def _cut(piece: shapely.Polygon, fraction: float, axis: int) -> float:
 
 
 def _polygon(cell: shapely.Geometry, fallback: shapely.Polygon) -> shapely.Polygon:
+    """``cell``'s area as one polygon: lines and points an intersection leaves on a
+    border are dropped; a piece in several parts becomes their convex hull."""
+    if cell.geom_type == "GeometryCollection":
+        parts = [g for g in cell.geoms if g.geom_type in ("Polygon", "MultiPolygon")]
+        cell = shapely.union_all(parts) if parts else shapely.Polygon()
     if cell.geom_type == "Polygon" and not cell.is_empty:
         return cell
     return cell.convex_hull if not cell.is_empty else fallback
@@ -82,8 +87,8 @@ def equal_area_sectors(region: shapely.Polygon, count: int) -> list[shapely.Poly
         return grid_sectors(region, count)
     minx, miny, maxx, maxy = region.bounds
     xs = [minx] + [_cut(region, c / cols, 0) for c in range(1, cols)] + [maxx]
-    columns = [region.intersection(shapely.box(xs[c], miny, xs[c + 1], maxy))
-               for c in range(cols)]
+    columns = [_polygon(region.intersection(shapely.box(xs[c], miny, xs[c + 1], maxy)),
+                        shapely.box(xs[c], miny, xs[c + 1], maxy)) for c in range(cols)]
     grid: list[list[shapely.Polygon]] = []
     for column in columns:
         ys = [miny] + [_cut(column, r / rows, 1) for r in range(1, rows)] + [maxy]

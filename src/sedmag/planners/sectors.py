@@ -33,6 +33,7 @@ is posted and the planners behave exactly as single-drone SEDMAG.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Generator
 from dataclasses import dataclass, field
 from typing import Any
@@ -67,7 +68,10 @@ class SectorAssignment:
     ----------
     owner : (N,) int, the drone responsible for each sensor (-1: none).
     roots : each drone's root sensor index (None for a drone that found no sensor).
-    facts : what the split reports (cell sizes before and after balancing, moves...).
+    facts : what the split reports: targets per cell before and after balancing
+        (``cells_initial``, ``cells``), each sensor's drone before and after
+        (``owner_initial``, ``owner``, by sensor index), the balancing's predicted times
+        and moves, and how many sensors the repair moved.
     """
 
     owner: np.ndarray
@@ -210,13 +214,16 @@ def split_sensors(links: csr_matrix, contacts: list[tuple[np.ndarray, np.ndarray
         if r is not None:
             eligible[r] = True
     owner = graph_cells(links, roots, eligible)
-    facts: dict[str, Any] = {"cells_initial": _cell_sizes(owner, eligible, len(roots))}
+    facts: dict[str, Any] = {"cells_initial": _cell_sizes(owner, eligible, len(roots)),
+                             "owner_initial": owner.tolist()}
     if balance is not None:
+        t0 = time.perf_counter()
         owner, balance_facts = balance(links, owner, list(roots), eligible)
         owner = follow_nearest(links, owner, eligible)
-        facts.update(balance_facts)
+        facts.update(balance_facts, balance_time_s=time.perf_counter() - t0)
     owner, repaired = repair_cells(links, owner, list(roots), eligible)
-    facts.update(cells=_cell_sizes(owner, eligible, len(roots)), repaired=repaired)
+    facts.update(cells=_cell_sizes(owner, eligible, len(roots)), repaired=repaired,
+                 owner=owner.tolist())
     return SectorAssignment(owner, tuple(roots), facts)
 
 
@@ -240,8 +247,10 @@ def claim_sensors(drone: DroneControl, links: csr_matrix, heard: BeaconHeard | N
         assert isinstance(mail, Mailbox)
         contacts = [_contact(mail.from_drone(i)) for i in range(brief.drone_count)]
         split = split_sensors(links, contacts, eligible, balance)
+        # wall times stay with the coordinator: a message is part of what others observe
+        shared = {k: v for k, v in split.facts.items() if not k.endswith("_time_s")}
         yield Post("assignment", {"owner": split.owner.tolist(), "roots": list(split.roots),
-                                  "facts": split.facts})
+                                  "facts": shared})
         return split
     mail = yield Gather("assignment", 1)
     assert isinstance(mail, Mailbox)
