@@ -243,3 +243,19 @@ def test_sectors_have_equal_areas_and_tile_the_region(count, notch):
     if all(s.geom_type == "Polygon" and region.covers(s) for s in sectors):
         areas = np.array([s.area for s in sectors])
         assert np.allclose(areas, region.area / count, rtol=1e-6)
+
+
+def test_the_split_plot_draws_every_drone_and_refuses_a_lone_drone():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from sedmag.plotting import plot_split
+
+    r = run_mission(Scenario(sensors=80, drones=4), get_planner("ssedmag-reduced-balanced"),
+                    seed=0)
+    ax = plot_split(r, stage="initial")
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert [label.split(":")[0] for label in labels] == [f"drone {d}" for d in range(4)]
+    assert sum(int(label.split(": ")[1].split()[0]) for label in labels) == 80
+    with pytest.raises(ValueError, match="multi-drone"):
+        plot_split(run_mission(Scenario(sensors=30), get_planner("sedmag"), seed=0))

@@ -157,8 +157,9 @@ class Scenario:
     layout : ``"grown"`` (connected by construction; default), ``"uniform"`` or
         ``"clustered"`` (see :mod:`sedmag.deployment`).
     deployment_file : a text/CSV file of ``id x y`` rows; overrides sensors and layout.
-    drones : number of drones, one grid sector each (static planners fly one route per
-        sector; ``sedmag`` and ``dreams`` are single-drone).
+    drones : number of drones, one equal-area sector each, where each starts (static
+        planners fly one route per sector; the dynamic ones split the sensors among the
+        drones, :mod:`sedmag.planners.sectors`).
     radio, drone, localization : the sub-configurations.
     max_resamples : how many times a generator redraws a disconnected deployment.
     """

@@ -13,7 +13,7 @@ from scipy.sparse import triu
 
 from sedmag.results import MissionResult
 
-__all__ = ["figure_png", "plot_mission", "plot_sweep", "save_figure"]
+__all__ = ["figure_png", "plot_mission", "plot_split", "plot_sweep", "save_figure"]
 
 #: Panel titles of :func:`plot_sweep`, by metric.
 SWEEP_LABELS = {
@@ -152,3 +152,56 @@ def save_figure(fig: Any, path: str, *, dpi: int = 130) -> None:
     from sedmag.results import write_files
 
     write_files([(path, figure_png(fig, dpi=dpi))])
+
+
+def plot_split(result: MissionResult, ax: Any = None, *, stage: str = "final",
+               title: str | None = None) -> Any:
+    """Draw a multi-drone mission's split of the sensors (paper Fig. 11): the sectors,
+    each sensor coloured by its drone, each cell's root, and per sector the predicted
+    localization time (balancing planners) and, for the final split, the simulated one
+    (the drone's latency less its waits at the ground station).
+
+    Parameters
+    ----------
+    result : a finished multi-drone mission of a dynamic planner (its drone 0 reports
+        the split in ``planner_info["drones"][0]["split"]``).
+    ax : matplotlib axes (default: a new figure).
+    stage : ``"initial"`` (before balancing) or ``"final"``.
+    title : axes title (default: the stage and the bottleneck times).
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 7))
+    drones = result.planner_info.get("drones") if isinstance(result.planner_info, dict) else None
+    if not drones or "split" not in drones[0]:
+        raise ValueError("plot_split needs a multi-drone mission of a dynamic planner")
+    split = drones[0]["split"]
+    owner = np.asarray(split["owner_initial" if stage == "initial" else "owner"])
+    predicted = split.get("predicted_s_initial" if stage == "initial" else "predicted_s")
+    truth = result.true_positions
+    for d, sector in enumerate(result.sectors):
+        colour = _DRONE_COLOURS[d % len(_DRONE_COLOURS)]
+        poly = np.array(sector + (sector[0],))
+        ax.plot(poly[:, 0], poly[:, 1], color="0.6", lw=0.8, ls="--", zorder=1)
+        mine = owner == d
+        ax.scatter(truth[mine, 0], truth[mine, 1], s=16, color=colour, zorder=3,
+                   label=f"drone {d}: {int(mine.sum())} sensors")
+        cx, cy = poly[:-1].mean(axis=0)
+        lines = [f"sector {d}"]
+        if predicted is not None:
+            lines.append(f"predicted {predicted[d]:.0f} s")
+        if stage != "initial":
+            busy = result.per_drone[d].latency_s - result.per_drone[d].wait_s
+            lines.append(f"simulated {busy:.0f} s")
+        ax.annotate("\n".join(lines), (cx, cy), ha="center", va="center", fontsize=7,
+                    bbox={"boxstyle": "round", "fc": "white", "alpha": 0.7}, zorder=5)
+    if title is None:
+        worst = f", bottleneck predicted {max(predicted):.0f} s" if predicted else ""
+        title = f"{result.planner}: {stage} split{worst}"
+    ax.set_title(title, fontsize=9)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
+    return ax
