@@ -259,3 +259,15 @@ def test_the_split_plot_draws_every_drone_and_refuses_a_lone_drone():
     assert sum(int(label.split(": ")[1].split()[0]) for label in labels) == 80
     with pytest.raises(ValueError, match="multi-drone"):
         plot_split(run_mission(Scenario(sensors=30), get_planner("sedmag"), seed=0))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", DYNAMIC)
+@pytest.mark.parametrize("drones", [1, 2, 4, 6, 9])
+def test_full_localization_over_the_paper_densities(name, drones):
+    """Issue 7: every dynamic planner, M = 1, 2, 4, 6, 9, 80-480 sensors: 100 %."""
+    for sensors in (80, 160, 240, 320, 400, 480):
+        for seed in (5, 6):
+            r = run_mission(Scenario(sensors=sensors, drones=drones), get_planner(name),
+                            seed=seed)
+            assert r.localized_ratio == 1.0, (name, drones, sensors, seed)
