@@ -1,8 +1,8 @@
 """SEDMAG: semi-dynamic mobile anchor guiding (paper Sec. III-A).
 
 1. Hello: collect the neighbour graph G, weighted by RSS-estimated link lengths.
-2. Root: beacon at full power from the start (spiral if nobody answers); the sensor
-   reporting the smallest distance is the root.
+2. Root: beacon from the start at sensor range, doubling up to full power (a spiral if
+   nobody answers even then); the sensor reporting the smallest distance is the root.
 3. Visiting order over G from the root (:mod:`sedmag.ordering`): the paper's exact
    depth-first-tree search, or the scalable solver (default).
 4. For each target in order: pick the visited neighbour ``P`` that minimizes (flight to

@@ -24,9 +24,9 @@ measured distance), the neighbour tables, and the estimates sensors report.
 
 After the beacon at the first candidate the target holds three beacons from
 non-collinear points (launch, probe and candidate lie on one circle), so it normally
-localizes there; the drone then takes its estimate and does *not* fly on to the other
-candidate even if the reply says it picked the wrong one (WSA would). Only a target that
-is still unlocalized sends the drone to the other candidate.
+localizes there. If the reply says the drone picked the wrong candidate, it flies on, as
+WSA and the paper's Fig. 4 cost it: to the target's own estimate when the target has
+localized, else to the other candidate, and beacons there.
 
 Power control: the launch beacon covers ``1.5`` times the estimated link plus 1 m, the
 probe ``2 d0`` (WSA), a candidate beacon ``1.2`` times the candidates' gap; never less
