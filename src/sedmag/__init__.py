@@ -7,6 +7,7 @@ The front door is :func:`run_mission`::
     print(result.metrics())
 """
 
+from sedmag._version import __version__
 from sedmag.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
 from sedmag.deployment import Deployment, generate_deployment, load_deployment
 from sedmag.errors import ConfigError, DeploymentError, PlannerError, SedmagError
@@ -29,6 +30,7 @@ __all__ = [
     "RadioConfig",
     "Scenario",
     "SedmagError",
+    "__version__",
     "build_deployment",
     "generate_deployment",
     "get_planner",
@@ -36,5 +38,3 @@ __all__ = [
     "planner_names",
     "run_mission",
 ]
-
-__version__ = "0.1.0"

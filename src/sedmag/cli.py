@@ -20,6 +20,7 @@ import click
 
 from sedmag.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
 from sedmag.errors import SedmagError
+from sedmag.io.shipped import SHIPPED_DEPLOYMENTS, resolve_deployment
 from sedmag.planners import get_planner, planner_names
 from sedmag.results import MissionResult, write_files
 
@@ -107,7 +108,8 @@ def planners() -> None:
 @click.option("--seed", type=int, default=0, show_default=True,
               help="The one seed of every random draw.")
 @click.option("--deployment", type=click.Path(dir_okay=False), default=None,
-              help="Text/CSV file of 'id x y' rows (metres, '#' comments).")
+              help="Text/CSV file of 'id x y' rows (metres, '#' comments), or a shipped "
+                   "deployment by name: intel-lab.")
 @click.option("--layout", type=click.Choice(["grown", "uniform", "clustered"]), default="grown",
               show_default=True, help="Generator for random fields.")
 @click.option("--region-size", type=float, default=None,
@@ -140,8 +142,9 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
 
     for path, option in ((json_path, "--json"), (trace_path, "--trace"), (plot_path, "--plot")):
         _check_writable(path, option)
-    if deployment is not None and not Path(deployment).is_file():
-        raise click.UsageError(f"--deployment {deployment}: no such file")
+    if deployment is not None and not Path(resolve_deployment(deployment)).is_file():
+        raise click.UsageError(f"--deployment {deployment}: no such file or shipped "
+                               f"deployment (shipped: {', '.join(SHIPPED_DEPLOYMENTS)})")
     region = None if region_text is None else _parse_region(region_text)
     if region_size is not None:
         if region is not None:

@@ -19,6 +19,8 @@ from typing import Any
 import numpy as np
 from scipy.sparse import csr_matrix
 
+from sedmag._version import __version__
+
 __all__ = [
     "DroneStats",
     "MissionResult",
@@ -131,6 +133,7 @@ class MissionResult:
         out["per_drone"] = [asdict(d) for d in self.per_drone]
         out["scenario"] = self.scenario
         out["planner_info"] = self.planner_info
+        out["sedmag_version"] = __version__
         return out
 
     def metrics_json(self) -> str:

@@ -29,6 +29,7 @@ from sedmag.bounds import position_crlb
 from sedmag.config import DEFAULT_REGION, Scenario
 from sedmag.deployment import Deployment, generate_deployment, load_deployment, unit_disk_graph
 from sedmag.errors import PlannerError
+from sedmag.io.shipped import resolve_deployment
 from sedmag.localization import can_localize, pad_ragged, trilaterate
 from sedmag.protocol import (
     Arrived,
@@ -194,7 +195,7 @@ def build_deployment(scenario: Scenario, rng: np.random.Generator) -> Deployment
     r = scenario.radio.sensor_range_m
     region = None if scenario.region is None else make_region(scenario.region)
     if scenario.deployment_file is not None:
-        return load_deployment(scenario.deployment_file, r, region=region)
+        return load_deployment(resolve_deployment(scenario.deployment_file), r, region=region)
     region = region or make_region(DEFAULT_REGION)
     n = scenario.sensors
     if scenario.density_per_m2 is not None:
