@@ -19,6 +19,7 @@ from typing import Any
 import click
 
 from sedmag.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
+from sedmag.energy import ENERGY_MODELS
 from sedmag.errors import SedmagError
 from sedmag.io.shipped import SHIPPED_DEPLOYMENTS, resolve_deployment
 from sedmag.planners import get_planner, planner_names
@@ -97,6 +98,79 @@ def planners() -> None:
         click.echo(name)
 
 
+#: Output options added for real-world use (issue 12): option name -> keyword of
+#: :func:`sedmag.io.outputs.mission_outputs`.
+_REAL_WORLD_OUTPUTS = {"--estimates-geojson": "estimates_geojson",
+                       "--path-geojson": "path_geojson", "--wpl": "wpl",
+                       "--qgc-plan": "qgc_plan", "--kml": "kml", "--html": "html"}
+
+
+def _real_world_options(command: Any) -> Any:
+    """Geographic input, energy model and the extra outputs of ``sedmag run``."""
+    options = [
+        click.option("--region-geojson", type=click.Path(dir_okay=False), default=None,
+                     help="Region as a GeoJSON polygon in WGS84; the local frame is "
+                          "centred on its centroid."),
+        click.option("--origin", "origin_text", default=None, metavar="LAT,LON",
+                     help="WGS84 degrees of the local frame's (0, 0) (azimuthal "
+                          "equidistant, x east, y north)."),
+        click.option("--energy-model", type=click.Choice(ENERGY_MODELS), default="paper",
+                     show_default=True, help="Energy model of energy_j (both are reported)."),
+        click.option("--beacon-hover", "beacon_hover_s", type=float, default=None,
+                     help="Hover time at each beacon, s (default: beacon airtime t_b)."),
+        click.option("--estimates-geojson", type=click.Path(), default=None,
+                     help="Write the sensors' estimates as GeoJSON (WGS84)."),
+        click.option("--path-geojson", type=click.Path(), default=None,
+                     help="Write the flown path as GeoJSON LineStrings (WGS84)."),
+        click.option("--wpl", type=click.Path(), default=None,
+                     help="Write a MAVLink 'QGC WPL 110' waypoint file (one per drone)."),
+        click.option("--qgc-plan", type=click.Path(), default=None,
+                     help="Write a QGroundControl .plan file (one per drone)."),
+        click.option("--kml", type=click.Path(), default=None,
+                     help="Write KML for Google Earth."),
+        click.option("--html", type=click.Path(), default=None,
+                     help="Write the interactive mission viewer (one offline HTML page)."),
+    ]
+    for option in reversed(options):
+        command = option(command)
+    return command
+
+
+_Vertices = tuple[tuple[float, float], ...]
+
+
+def _real_world_setup(rw: dict[str, Any], deployment: str | None, region: _Vertices | None,
+                      drones: int, region_given: bool
+                      ) -> tuple[tuple[float, float] | None, _Vertices | None]:
+    """Check the real-world options before the mission; returns (origin, region)."""
+    from sedmag.io import geo
+    from sedmag.io.flight import per_drone_paths
+
+    for option, key in _REAL_WORLD_OUTPUTS.items():
+        if rw[key] is not None:
+            names = per_drone_paths(rw[key], drones) if key in ("wpl", "qgc_plan") \
+                else [rw[key]]
+            for name in names:
+                _check_writable(str(name), option)
+    origin = None if rw["origin_text"] is None else geo.parse_origin(rw["origin_text"])
+    if rw["region_geojson"] is not None:
+        if region_given:
+            raise click.UsageError("give --region-geojson or --region / --region-size, "
+                                   "not both")
+        if not Path(rw["region_geojson"]).is_file():
+            raise click.UsageError(f"--region-geojson {rw['region_geojson']}: no such file")
+        georegion = geo.read_region_geojson(rw["region_geojson"], origin=origin)
+        origin, region = georegion.frame.origin, georegion.vertices
+    if deployment is not None and deployment.lower().endswith((".geojson", ".json")) \
+            and origin is None:
+        origin = geo.points_centroid(geo.read_points_geojson(deployment)[1])
+    needs_geo = [o for o, k in _REAL_WORLD_OUTPUTS.items() if rw[k] is not None and k != "html"]
+    if needs_geo and origin is None:
+        raise click.UsageError(f"{', '.join(needs_geo)} need geographic coordinates: give "
+                               f"--origin LAT,LON or --region-geojson FILE")
+    return origin, region
+
+
 @cli.command()
 @click.option("--planner", "planner_name", default="sedmag", show_default=True,
               help="Planner name (see `sedmag planners`).")
@@ -131,12 +205,13 @@ def planners() -> None:
 @click.option("--plot", "plot_path", type=click.Path(), default=None,
               help="Write a PNG plot of the mission here.")
 @click.option("--quiet", is_flag=True, help="Do not print the metrics table.")
+@_real_world_options
 def run(planner_name: str, sensors: int, density: float | None, drones: int, seed: int,
         deployment: str | None, layout: str, region_size: float | None,
         region_text: str | None, sigma_db: float,
         altitude_m: float, min_beacons: int, planner_options: tuple[str, ...],
         json_path: str | None, trace_path: str | None, plot_path: str | None,
-        quiet: bool) -> None:
+        quiet: bool, **real_world: Any) -> None:
     """Run one mission and report its metrics."""
     from sedmag.simulator import run_mission
 
@@ -153,13 +228,16 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
             raise click.UsageError(f"--region-size {region_size}: must be > 0 m")
         region = ((0.0, 0.0), (region_size, 0.0), (region_size, region_size),
                   (0.0, region_size))
+    origin, region = _real_world_setup(real_world, deployment, region, drones,
+                                       region_text is not None or region_size is not None)
     planner = get_planner(planner_name, **_parse_options(planner_options))
     scenario = Scenario(
         sensors=sensors, density_per_m2=density, region=region, layout=layout,
         deployment_file=deployment,
         drones=drones, radio=RadioConfig(sigma_db=sigma_db),
-        drone=DroneConfig(altitude_m=altitude_m),
-        localization=LocalizationConfig(min_beacons=min_beacons))
+        drone=DroneConfig(altitude_m=altitude_m, energy_model=real_world["energy_model"],
+                          beacon_hover_s=real_world["beacon_hover_s"]),
+        localization=LocalizationConfig(min_beacons=min_beacons), origin=origin)
     result = run_mission(scenario, planner, seed=seed)
     outputs: list[tuple[str | Path, str | bytes]] = []  # everything is rendered before any write
     if json_path is not None:
@@ -168,6 +246,11 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         outputs.append((trace_path, result.trace_csv()))
     if plot_path is not None:
         outputs.append((plot_path, _render_plot(result)))
+    from sedmag.io.geo import LocalFrame
+    from sedmag.io.outputs import mission_outputs
+
+    outputs += mission_outputs(result, frame=None if origin is None else LocalFrame(*origin),
+                               **{k: real_world[k] for k in _REAL_WORLD_OUTPUTS.values()})
     write_files(outputs)
     if not quiet:
         click.echo(_metrics_table(result))

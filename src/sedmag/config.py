@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from sedmag.energy import RotaryWing, check_energy_model
 from sedmag.errors import ConfigError
 
 __all__ = ["RadioConfig", "DroneConfig", "LocalizationConfig", "Scenario", "DEFAULT_REGION"]
@@ -88,6 +89,13 @@ class DroneConfig:
     max_range_m : the largest beacon range the drone's power control can reach, m.
         ``None`` means the range at 0 dBm, the CC2420's highest output power (about 72 m
         at the paper's radio values); planners use less power whenever they can.
+    energy_model : ``"paper"`` (eq. 13, the default) or ``"rotary-wing"`` (Zeng et al.
+        2019, :mod:`sedmag.energy`): which one the metric ``energy_j`` reports; both are
+        always computed.
+    rotary_wing : the rotary-wing model's parameters (Zeng et al.'s Table I).
+    beacon_hover_s : time the drone hovers at each beacon, s, charged at hover power by
+        the rotary-wing model and written as the loiter time of beacon points in flight
+        files. ``None``: the beacon airtime ``t_b``.
     """
 
     altitude_m: float = 1.0
@@ -96,6 +104,9 @@ class DroneConfig:
     beacon_energy_j: float = 0.001
     beacon_airtime_s: float = 20 * 8 / 250_000
     max_range_m: float | None = None
+    energy_model: str = "paper"
+    rotary_wing: RotaryWing = field(default_factory=RotaryWing)
+    beacon_hover_s: float | None = None
 
     def __post_init__(self) -> None:
         _require(self.altitude_m >= 0, f"altitude_m={self.altitude_m} must be >= 0 m")
@@ -105,6 +116,14 @@ class DroneConfig:
         _require(self.beacon_airtime_s >= 0, "beacon_airtime_s must be >= 0 s")
         _require(self.max_range_m is None or self.max_range_m > 0,
                  f"max_range_m={self.max_range_m} must be > 0 m")
+        check_energy_model(self.energy_model)
+        _require(self.beacon_hover_s is None or self.beacon_hover_s >= 0,
+                 f"beacon_hover_s={self.beacon_hover_s} must be >= 0 s")
+
+    @property
+    def hover_s(self) -> float:
+        """Hover time at each beacon, s (``beacon_hover_s``, default ``t_b``)."""
+        return self.beacon_airtime_s if self.beacon_hover_s is None else self.beacon_hover_s
 
 
 @dataclass(frozen=True)
@@ -149,6 +168,9 @@ class Scenario:
         sector; ``sedmag`` and ``dreams`` are single-drone).
     radio, drone, localization : the sub-configurations.
     max_resamples : how many times a generator redraws a disconnected deployment.
+    origin : (lat, lon), degrees WGS84, of the local frame's (0, 0) (azimuthal
+        equidistant, x east, y north; :mod:`sedmag.io.geo`). Needed by GeoJSON
+        deployments and geographic outputs; ``None``: the field is only local metres.
     """
 
     sensors: int = 240
@@ -161,6 +183,7 @@ class Scenario:
     drone: DroneConfig = field(default_factory=DroneConfig)
     localization: LocalizationConfig = field(default_factory=LocalizationConfig)
     max_resamples: int = 100
+    origin: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         _require(self.deployment_file is not None or self.density_per_m2 is not None
@@ -173,6 +196,10 @@ class Scenario:
         _require(self.region is None or len(self.region) >= 3,
                  "region needs at least 3 vertices")
         _require(self.max_resamples >= 1, "max_resamples must be >= 1")
+        _require(self.origin is None or (len(self.origin) == 2
+                                         and -90 <= self.origin[0] <= 90
+                                         and -180 <= self.origin[1] <= 180),
+                 f"origin={self.origin} must be (lat, lon) in degrees")
 
     @property
     def drone_max_range_m(self) -> float:

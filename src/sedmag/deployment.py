@@ -47,6 +47,7 @@ __all__ = [
     "clustered_positions",
     "grown_positions",
     "load_deployment",
+    "checked_deployment",
     "generate_deployment",
     "unit_disk_graph",
     "is_connected",
@@ -233,10 +234,27 @@ def load_deployment(path: str | Path, range_m: float, *,
         xy.append((x, y))
     if not ids:
         raise DeploymentError(f"{path}: no sensors (expected rows of 'id x y')")
+    return checked_deployment(np.asarray(ids, dtype=np.int64), np.asarray(xy, dtype=float),
+                              range_m, region=region, source=str(path))
+
+
+def checked_deployment(ids: np.ndarray, positions: np.ndarray, range_m: float, *,
+                       region: shapely.Polygon | None = None,
+                       source: str = "deployment") -> Deployment:
+    """A :class:`Deployment` from loaded ids and positions (m), after the checks every
+    loaded field gets: unique ids, inside the region (default: the bounding box padded by
+    one sensor range), a connected graph at ``range_m``.
+
+    Raises
+    ------
+    DeploymentError
+        Naming ``source`` (a file name) and what is wrong.
+    """
+    path = source
     ids_arr = np.asarray(ids, dtype=np.int64)
     if len(np.unique(ids_arr)) != len(ids_arr):
         raise DeploymentError(f"{path}: duplicate sensor ids")
-    positions = np.asarray(xy, dtype=float)
+    positions = np.asarray(positions, dtype=float)
     if region is None:
         lo, hi = positions.min(axis=0) - range_m, positions.max(axis=0) + range_m
         region = shapely.box(lo[0], lo[1], hi[0], hi[1])

@@ -52,14 +52,18 @@ class DroneStats:
     ----------
     path_length_m : distance flown L, m.
     beacon_points : beacons broadcast N_B.
-    energy_j : ``L * e_tp + N_B * e_b``, J.
+    energy_j : the chosen energy model's energy, J (default: the paper's).
     latency_s : ``N_B * t_b + L / v``, s.
+    energy_paper_j : ``L * e_tp + N_B * e_b`` (paper eq. 13), J.
+    energy_rotary_wing_j : the rotary-wing model's energy (:mod:`sedmag.energy`), J.
     """
 
     path_length_m: float
     beacon_points: int
     energy_j: float
     latency_s: float
+    energy_paper_j: float | None = None
+    energy_rotary_wing_j: float | None = None
 
 
 def _clean(value: float) -> float | None:
@@ -84,6 +88,8 @@ class MissionResult:
     planning_time_s : wall time spent inside the planner, s.
     wall_time_s : wall time of the whole mission, s.
     planner_info : what the planner reported (e.g. planned length of its order).
+    crlb_m : (N,) each sensor's Cramer-Rao bound at its true position from the beacons it
+        heard, m (infinite where fewer than enough beacons).
     """
 
     planner: str
@@ -114,6 +120,7 @@ class MissionResult:
     links: csr_matrix = field(repr=False)
     region: tuple[tuple[float, float], ...] = field(repr=False)
     trace: tuple[TraceRow, ...] = field(repr=False)
+    crlb_m: np.ndarray | None = field(repr=False, default=None)
 
     def metrics(self) -> dict[str, Any]:
         """The metrics JSON object (SPEC section 7), JSON-safe (NaN becomes null)."""
@@ -133,6 +140,10 @@ class MissionResult:
         out["per_drone"] = [asdict(d) for d in self.per_drone]
         out["scenario"] = self.scenario
         out["planner_info"] = self.planner_info
+        out["energy_model"] = self.scenario.get("energy_model", "paper")
+        for name in ("energy_paper_j", "energy_rotary_wing_j"):
+            values = [getattr(d, name) for d in self.per_drone]
+            out[name] = None if None in values else _clean(sum(values))
         out["sedmag_version"] = __version__
         return out
 

@@ -26,9 +26,10 @@ from scipy.sparse import coo_matrix, csr_matrix, triu
 from scipy.spatial import cKDTree
 
 from sedmag.bounds import position_crlb
-from sedmag.config import DEFAULT_REGION, Scenario
+from sedmag.config import DEFAULT_REGION, DroneConfig, Scenario
 from sedmag.deployment import Deployment, generate_deployment, load_deployment, unit_disk_graph
-from sedmag.errors import PlannerError
+from sedmag.energy import leg_lengths, paper_energy_j, rotary_wing_energy_j
+from sedmag.errors import ConfigError, PlannerError
 from sedmag.io.shipped import resolve_deployment
 from sedmag.localization import can_localize, pad_ragged, trilaterate
 from sedmag.protocol import (
@@ -195,7 +196,16 @@ def build_deployment(scenario: Scenario, rng: np.random.Generator) -> Deployment
     r = scenario.radio.sensor_range_m
     region = None if scenario.region is None else make_region(scenario.region)
     if scenario.deployment_file is not None:
-        return load_deployment(resolve_deployment(scenario.deployment_file), r, region=region)
+        path = resolve_deployment(scenario.deployment_file)
+        if path.lower().endswith((".geojson", ".json")):
+            from sedmag.io.geo import load_deployment_geojson
+
+            if scenario.origin is None:
+                raise ConfigError(f"{path}: a GeoJSON deployment needs the local frame's "
+                                  f"origin (Scenario.origin or --origin LAT,LON); "
+                                  f"sedmag.io.geo.points_centroid gives the points' centre")
+            return load_deployment_geojson(path, r, origin=scenario.origin, region=region)
+        return load_deployment(path, r, region=region)
     region = region or make_region(DEFAULT_REGION)
     n = scenario.sensors
     if scenario.density_per_m2 is not None:
@@ -325,11 +335,7 @@ def _result(scenario: Scenario, planner: Planner, seed: int, world: World,
     errors = np.linalg.norm(estimates - deployment.positions, axis=1)
     rmse, mean_err, max_err = summarize_errors(errors)
     bound = world.crlb(deployment.positions)
-    per_drone = tuple(
-        DroneStats(path_length_m=d.path_m, beacon_points=d.beacons,
-                   energy_j=d.path_m * cfg.move_energy_j_per_m + d.beacons * cfg.beacon_energy_j,
-                   latency_s=d.beacons * cfg.beacon_airtime_s + d.path_m / cfg.speed_mps)
-        for d in drones)
+    per_drone = tuple(_drone_stats(d, i, trace, cfg) for i, d in enumerate(drones))
     localized_ratio = float(world.localized.mean())
     received = world.received()
     planner_info: dict[str, Any] = info[0] if len(info) == 1 else {"drones": info}
@@ -347,7 +353,22 @@ def _result(scenario: Scenario, planner: Planner, seed: int, world: World,
         scenario=_scenario_summary(scenario, deployment), planner_info=planner_info,
         ids=deployment.ids, true_positions=deployment.positions, estimates=estimates,
         localized=world.localized.copy(), beacons_received=received,
-        links=world.true_links, region=vertices(deployment.region), trace=tuple(trace))
+        links=world.true_links, region=vertices(deployment.region), trace=tuple(trace),
+        crlb_m=bound)
+
+
+def _drone_stats(d: _Drone, index: int, trace: list[TraceRow],
+                 cfg: DroneConfig) -> DroneStats:
+    """One drone's totals; both energy models (:mod:`sedmag.energy`) from its trace."""
+    paper = paper_energy_j(d.path_m, d.beacons, move_energy_j_per_m=cfg.move_energy_j_per_m,
+                           beacon_energy_j=cfg.beacon_energy_j)
+    legs = leg_lengths(np.array([(r.x, r.y) for r in trace if r.drone == index]))
+    rotary = rotary_wing_energy_j(legs, d.beacons, speed_mps=cfg.speed_mps,
+                                  hover_s=cfg.hover_s, model=cfg.rotary_wing)
+    return DroneStats(path_length_m=d.path_m, beacon_points=d.beacons,
+                      energy_j=rotary if cfg.energy_model == "rotary-wing" else paper,
+                      latency_s=d.beacons * cfg.beacon_airtime_s + d.path_m / cfg.speed_mps,
+                      energy_paper_j=paper, energy_rotary_wing_j=rotary)
 
 
 def _scenario_summary(scenario: Scenario, deployment: Deployment) -> dict[str, Any]:
@@ -357,6 +378,11 @@ def _scenario_summary(scenario: Scenario, deployment: Deployment) -> dict[str, A
         "density_per_m2": deployment.size / float(deployment.region.area),
         "sensor_range_m": scenario.radio.sensor_range_m,
         "altitude_m": scenario.drone.altitude_m,
+        "speed_mps": scenario.drone.speed_mps,
+        "beacon_airtime_s": scenario.drone.beacon_airtime_s,
         "sigma_db": scenario.radio.sigma_db,
         "min_beacons": scenario.localization.min_beacons,
+        "energy_model": scenario.drone.energy_model,
+        "beacon_hover_s": scenario.drone.hover_s,
+        **({} if scenario.origin is None else {"origin": list(scenario.origin)}),
     }
