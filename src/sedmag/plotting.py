@@ -32,7 +32,8 @@ _DRONE_COLOURS = ("tab:blue", "tab:orange", "tab:purple", "tab:brown", "tab:pink
 def plot_mission(result: MissionResult, ax: Any = None, *, number_waypoints: bool = False,
                  show_links: bool = True, title: str | None = None) -> Any:
     """Draw one mission: region, sensor links, true and estimated positions, the drones'
-    paths and beacon points.
+    paths coloured by flight time (the flight order), beacon points, start and end
+    markers; the legend sits outside the axes.
 
     Parameters
     ----------
@@ -67,32 +68,54 @@ def plot_mission(result: MissionResult, ax: Any = None, *, number_waypoints: boo
                    edgecolors="black", label="unlocalized", zorder=4)
     ax.scatter(est[ok, 0], est[ok, 1], s=14, marker="x", color="tab:red",
                label="estimate", zorder=5)
-    for drone in sorted({r.drone for r in result.trace}):
-        rows = [r for r in result.trace if r.drone == drone]
+    from sedmag.io.geo import drone_paths
+    from sedmag.io.viewer import flight_times_s
+
+    speed = float(result.scenario.get("speed_mps", 2.0))
+    airtime = float(result.scenario.get("beacon_airtime_s", 20 * 8 / 250_000))
+    paths = sorted(drone_paths(result).items())
+    times = {d: flight_times_s(rows, speed, airtime) for d, rows in paths}
+    t_end = max(max(float(t[-1]) for t in times.values()), 1e-9)
+    norm = plt.Normalize(0.0, t_end)
+    lines = None
+    for drone, rows in paths:
         colour = _DRONE_COLOURS[drone % len(_DRONE_COLOURS)]
-        xy = np.array([(r.x, r.y) for r in rows])
-        ax.plot(xy[:, 0], xy[:, 1], color=colour, lw=0.9, alpha=0.8, zorder=2,
-                label="drone path" if drone == 0 else None)
-        beacons = np.array([(r.x, r.y) for r in rows if r.event == "beacon"]).reshape(-1, 2)
+        xy = np.array([(r[0], r[1]) for r in rows])
+        t = times[drone]
+        # flight order: each leg coloured by the time the drone starts it
+        lines = LineCollection(list(np.stack([xy[:-1], xy[1:]], axis=1)), cmap="viridis",
+                               norm=norm, linewidths=1.1, zorder=2,
+                               label="drone path (colour: flight time)" if drone == 0
+                               else None)
+        lines.set_array(t[:-1])
+        ax.add_collection(lines)
+        beacons = np.array([(r[0], r[1]) for r in rows if r[2] == "beacon"]).reshape(-1, 2)
         ax.scatter(beacons[:, 0], beacons[:, 1], s=8, color=colour, edgecolors="none",
                    zorder=3, label="beacon point" if drone == 0 else None)
         if number_waypoints:
             for k, (x, y) in enumerate(beacons, start=1):
                 ax.annotate(str(k), (x, y), textcoords="offset points", xytext=(3, 3),
                             fontsize=7, color=colour)
-        ax.scatter([xy[0, 0]], [xy[0, 1]], marker="^", s=60, color=colour, zorder=6,
-                   label="start" if drone == 0 else None)
+        ax.scatter([xy[0, 0]], [xy[0, 1]], marker="^", s=70, color=colour, zorder=6,
+                   edgecolors="black", linewidths=0.6, label="start" if drone == 0 else None)
+        ax.scatter([xy[-1, 0]], [xy[-1, 1]], marker="s", s=55, color=colour, zorder=6,
+                   edgecolors="black", linewidths=0.6, label="end" if drone == 0 else None)
+    if lines is not None:
+        ax.figure.colorbar(lines, ax=ax, shrink=0.5, pad=0.02, label="flight time (s)",
+                           location="bottom")
     if title is None:
         rmse = "n/a" if not np.isfinite(result.rmse_m) else f"{result.rmse_m:.3f} m"
         title = (f"{result.planner}: {result.sensors} sensors, localized "
                  f"{100 * result.localized_ratio:.1f}%, RMSE {rmse}, path "
                  f"{result.path_length_m:.0f} m, {result.beacon_points} beacons, "
-                 f"{result.energy_j:.1f} J")
+                 f"{result.energy_j:.1f} J ({result.scenario.get('energy_model', 'paper')} model)")
     ax.set_title(title, fontsize=9)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
+    # outside the axes, so that it never covers sensors or the path
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, framealpha=0.9,
+              borderaxespad=0.0)
     return ax
 
 
