@@ -1,6 +1,6 @@
 """The interactive mission viewer: one self-contained HTML page (plotly).
 
-The page embeds plotly.js (``include_plotlyjs=True``, about 4.7 MB), so it opens
+The page embeds plotly.js (``include_plotlyjs=True``: 4.8 MB of a 4.9 MB page), so it opens
 offline; a map with web tiles (folium / Leaflet from a CDN) was blank without network
 access in a trial, hence a plain metric plot. It shows the region and the drones'
 sectors, the sensor links, every sensor's true position and estimate joined by an error
