@@ -98,9 +98,25 @@ def test_round_trip_geojson_region_and_deployment(tmp_path):
          "geometry": {"type": "Point", "coordinates": [lon[k], lat[k]]}}
         for k in range(len(lon))]}))
     est_path, metrics_path = tmp_path / "est.geojson", tmp_path / "m.json"
+    wpl, plan, kml_path = tmp_path / "m.waypoints", tmp_path / "m.plan", tmp_path / "m.kml"
     main(["run", "--planner", "ssedmag", "--region-geojson", str(region_path),
           "--deployment", str(dep), "--quiet", "--estimates-geojson", str(est_path),
-          "--json", str(metrics_path)])
+          "--json", str(metrics_path), "--wpl", str(wpl), "--qgc-plan", str(plan),
+          "--kml", str(kml_path)])
+    # the flight files of the same run pass the flight-file checks
+    from fastkml import kml
+    from jsonschema import validate
+    from pymavlink import mavwp
+
+    from test_io_flight import PLAN_SCHEMA
+
+    loader = mavwp.MAVWPLoader()
+    assert loader.load(str(wpl)) >= 3
+    validate(json.loads(plan.read_text()), PLAN_SCHEMA)
+    kml.KML.parse(str(kml_path), strict=True, validate=True)
+    fence = json.loads(plan.read_text())["geoFence"]["polygons"][0]["polygon"]
+    for (flat, flon), (rlon, rlat) in zip(fence, FIELD[:4], strict=True):
+        assert GEOD.inv(flon, flat, rlon, rlat)[2] < 0.01  # the region comes back
     m = json.loads(metrics_path.read_text())
     assert m["sensors"] == 50 and m["scenario"]["origin"] == list(region.frame.origin)
     est = json.loads(est_path.read_text())
