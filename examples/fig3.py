@@ -29,7 +29,7 @@ def main() -> None:
     args = parser.parse_args()
     scenario = Scenario(sensors=15, region=REGION)
     deployment = build_deployment(scenario, np.random.default_rng(args.seed))
-    fig, axes = plt.subplots(1, 2, figsize=(14, 7))
+    fig, axes = plt.subplots(1, 2, figsize=(16, 7), layout="constrained")
     for ax, name, label in zip(axes, ("ssedmag", "ssedmag-reduced"),
                                ("(a) original graph", "(b) reduced graph"), strict=True):
         result = run_mission(scenario, get_planner(name), seed=args.seed,
@@ -45,8 +45,8 @@ def main() -> None:
             fixed = graph_reduction(result.links).fixed
             ax.scatter(truth[fixed, 0], truth[fixed, 1], s=90, facecolors="none",
                        edgecolors="tab:olive", linewidths=1.5, label="fixed sensor", zorder=4)
-            ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
-    fig.tight_layout()
+            ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7,
+                      framealpha=0.9, borderaxespad=0.0)  # off the data, as plot_mission
     save_figure(fig, args.out)
     print(f"wrote {args.out}")
 
