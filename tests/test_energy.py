@@ -97,6 +97,11 @@ def test_rotary_wing_model_changes_energy_j_only(small_scenario, tmp_path):
           str(out)])
     cli = json.loads(out.read_text())
     assert cli["scenario"]["beacon_hover_s"] == 2.0
+    main(["run", "--sensors", "60", "--region-size", "60", "--planner", "ssedmag", "--seed",
+          "1", "--beacon-hover", "2", "--acceleration", "1.5", "--quiet", "--json", str(out)])
+    ramped = json.loads(out.read_text())
+    assert ramped["energy_j"] == cli["energy_paper_j"]  # the default model is unchanged
+    assert ramped["energy_rotary_wing_j"] > cli["energy_rotary_wing_j"]
     assert cli["energy_j"] == pytest.approx(
         base["energy_rotary_wing_j"]
         + cli["beacon_points"] * (2.0 - 20 * 8 / 250_000) * 168.49, rel=1e-9)

@@ -233,6 +233,7 @@ def run_cli(*args, cwd):
     (["--kml", "/no/such/dir/m.kml", "--origin", "1,1"], "does not exist"),
     (["--energy-model", "jet"], "Invalid value for '--energy-model'"),
     (["--beacon-hover", "-1"], "beacon_hover_s=-1"),
+    (["--acceleration", "0"], "accel_mps2=0.0"),
 ])
 def test_bad_real_world_options_one_line_no_files(tmp_path, args, message):
     code, stderr = run_cli("--json", "m.json", "--html", "m.html", *args, cwd=tmp_path)

@@ -56,7 +56,7 @@ def test_figure_shows_everything_the_issue_lists(two_drones):
     names = [t.name for t in fig.data]
     for name in ("region", "sectors", "error", "sensor (true)", "estimate", "drone 0 path",
                  "drone 1 path", "drone 0 beacon points", "drone 1 beacon points",
-                 "drone 0 start", "drone 1 end", "drone 0 now"):
+                 "drone 0 start", "drone 1 end", "drone now (play)"):
         assert name in names, name
     timed = next(t for t in fig.data if t.name == "drone 0 time")
     assert np.all(np.diff(np.asarray(timed.marker.color)) >= 0)  # coloured by time

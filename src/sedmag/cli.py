@@ -19,7 +19,7 @@ from typing import Any
 import click
 
 from sedmag.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
-from sedmag.energy import ENERGY_MODELS
+from sedmag.energy import ENERGY_MODELS, RotaryWing
 from sedmag.errors import SedmagError
 from sedmag.io.shipped import SHIPPED_DEPLOYMENTS, resolve_deployment
 from sedmag.planners import get_planner, planner_names
@@ -118,6 +118,9 @@ def _real_world_options(command: Any) -> Any:
                      show_default=True, help="Energy model of energy_j (both are reported)."),
         click.option("--beacon-hover", "beacon_hover_s", type=float, default=None,
                      help="Hover time at each beacon, s (default: beacon airtime t_b)."),
+        click.option("--acceleration", "accel_mps2", type=float, default=None,
+                     help="Rotary-wing model: stop at every waypoint and accelerate at "
+                          "this rate, m/s^2 (default: constant speed)."),
         click.option("--estimates-geojson", type=click.Path(), default=None,
                      help="Write the sensors' estimates as GeoJSON (WGS84)."),
         click.option("--path-geojson", type=click.Path(), default=None,
@@ -236,7 +239,8 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         deployment_file=deployment,
         drones=drones, radio=RadioConfig(sigma_db=sigma_db),
         drone=DroneConfig(altitude_m=altitude_m, energy_model=real_world["energy_model"],
-                          beacon_hover_s=real_world["beacon_hover_s"]),
+                          beacon_hover_s=real_world["beacon_hover_s"],
+                          rotary_wing=RotaryWing(accel_mps2=real_world["accel_mps2"])),
         localization=LocalizationConfig(min_beacons=min_beacons), origin=origin)
     result = run_mission(scenario, planner, seed=seed)
     outputs: list[tuple[str | Path, str | bytes]] = []  # everything is rendered before any write

@@ -4,7 +4,7 @@ The page embeds plotly.js (``include_plotlyjs=True``: 4.8 MB of a 4.9 MB page), 
 offline; a map with web tiles (folium / Leaflet from a CDN) was blank without network
 access in a trial, hence a plain metric plot. It shows the region and the drones'
 sectors, the sensor links, every sensor's true position and estimate joined by an error
-line, each drone's path with its points coloured by flight time, its beacon points, and
+line, each drone's path with its points (beacon points as diamonds) coloured by flight time, and
 a play button with a time slider that moves a marker per drone along its path. Hovering
 a sensor shows its id, error, Cramer-Rao bound and beacons heard (and latitude /
 longitude when the mission has a geographic frame).
@@ -135,8 +135,11 @@ def viewer_figure(result: MissionResult, *, frame: LocalFrame | None = None) -> 
             hoverinfo="text",
             marker={"size": 4, "color": t, "colorscale": "Viridis", "cmin": 0, "cmax": t_end,
                     "showscale": d == 0,
-                    "colorbar": {"title": {"text": "flight time (s)"}, "x": 1.02,
-                                 "len": 0.5, "y": 0.25}}))
+                    # above the plot, so that it never overlaps the legend on the right
+                    "colorbar": {"title": {"text": "flight time (s)", "side": "top"},
+                                 "orientation": "h", "x": 0.5, "xanchor": "center",
+                                 "y": 1.01, "yanchor": "bottom", "len": 0.5,
+                                 "thickness": 10}}))
         b = np.array([r[2] == "beacon" for r in rows])
         order = np.cumsum(b)
         fig.add_trace(go.Scatter(
@@ -146,8 +149,8 @@ def viewer_figure(result: MissionResult, *, frame: LocalFrame | None = None) -> 
                   + ("" if rows[k][3] is None else f", seeking {rows[k][3]}")
                   for k in np.flatnonzero(b)],
             hoverinfo="text",
-            marker={"symbol": "diamond", "size": 7, "color": colour,
-                    "line": {"color": "white", "width": 0.5}}))
+            marker={"symbol": "diamond", "size": 8, "color": t[b], "colorscale": "Viridis",
+                    "cmin": 0, "cmax": t_end, "line": {"color": colour, "width": 1.5}}))
         fig.add_trace(go.Scatter(x=[xy[0, 0]], y=[xy[0, 1]], mode="markers",
                                  name=f"drone {d} start", legendgroup=f"d{d}",
                                  hoverinfo="name",
@@ -165,7 +168,7 @@ def viewer_figure(result: MissionResult, *, frame: LocalFrame | None = None) -> 
                       xaxis={"title": "x (m, east)"},
                       yaxis={"title": "y (m, north)", "scaleanchor": "x", "scaleratio": 1},
                       legend={"x": 1.02, "y": 1, "xanchor": "left"},
-                      margin={"l": 60, "r": 20, "t": 60, "b": 120}, height=800)
+                      margin={"l": 60, "r": 20, "t": 110, "b": 120}, height=850)
     return fig
 
 
@@ -177,7 +180,7 @@ def _animate(fig: Any, paths: list[tuple[int, list[Any]]], times: dict[int, np.n
     first = len(fig.data)
     for d, rows in paths:
         fig.add_trace(go.Scatter(x=[rows[0][0]], y=[rows[0][1]], mode="markers",
-                                 name=f"drone {d} now", hoverinfo="name", showlegend=d == 0,
+                                 name="drone now (play)", hoverinfo="name", showlegend=d == 0,
                                  marker={"symbol": "star", "size": 16, "color": "gold",
                                          "line": {"color": "black", "width": 1}}))
     count = max(2, min(MAX_FRAMES, max(len(r) for _, r in paths)))
