@@ -19,6 +19,8 @@ from typing import Any
 import numpy as np
 from scipy.sparse import csr_matrix
 
+from sedmag._version import __version__
+
 __all__ = [
     "DroneStats",
     "MissionResult",
@@ -50,9 +52,11 @@ class DroneStats:
     ----------
     path_length_m : distance flown L, m.
     beacon_points : beacons broadcast N_B.
-    energy_j : ``L * e_tp + N_B * e_b``, J.
+    energy_j : the chosen energy model's energy, J (default: the paper's).
     latency_s : ``N_B * t_b + L / v + wait_s``, s (eq. 3 plus the time spent waiting
         for other drones at the ground station, zero for a lone drone).
+    energy_paper_j : ``L * e_tp + N_B * e_b`` (paper eq. 13), J.
+    energy_rotary_wing_j : the rotary-wing model's energy (:mod:`sedmag.energy`), J.
     wait_s : time hovering for ground-station messages, s.
     sensors_assigned : sensors this drone was responsible for, as its planner reports
         (None if the planner does not split the field).
@@ -62,6 +66,8 @@ class DroneStats:
     beacon_points: int
     energy_j: float
     latency_s: float
+    energy_paper_j: float | None = None
+    energy_rotary_wing_j: float | None = None
     wait_s: float = 0.0
     sensors_assigned: int | None = None
 
@@ -89,6 +95,8 @@ class MissionResult:
     wall_time_s : wall time of the whole mission, s.
     planner_info : what the planner reported (e.g. planned length of its order).
     sectors : each drone's sector (polygon vertices, m), where it started.
+    crlb_m : (N,) each sensor's Cramer-Rao bound at its true position from the beacons it
+        heard, m (infinite where fewer than enough beacons).
     """
 
     planner: str
@@ -120,6 +128,7 @@ class MissionResult:
     region: tuple[tuple[float, float], ...] = field(repr=False)
     trace: tuple[TraceRow, ...] = field(repr=False)
     sectors: tuple[tuple[tuple[float, float], ...], ...] = field(default=(), repr=False)
+    crlb_m: np.ndarray | None = field(repr=False, default=None)
 
     def metrics(self) -> dict[str, Any]:
         """The metrics JSON object (SPEC section 7), JSON-safe (NaN becomes null)."""
@@ -139,6 +148,11 @@ class MissionResult:
         out["per_drone"] = [asdict(d) for d in self.per_drone]
         out["scenario"] = self.scenario
         out["planner_info"] = self.planner_info
+        out["energy_model"] = self.scenario.get("energy_model", "paper")
+        for name in ("energy_paper_j", "energy_rotary_wing_j"):
+            values = [getattr(d, name) for d in self.per_drone]
+            out[name] = None if None in values else _clean(sum(values))
+        out["sedmag_version"] = __version__
         return out
 
     def metrics_json(self) -> str:

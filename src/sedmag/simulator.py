@@ -27,9 +27,11 @@ from scipy.sparse import coo_matrix, csr_matrix, triu
 from scipy.spatial import cKDTree
 
 from sedmag.bounds import position_crlb
-from sedmag.config import DEFAULT_REGION, Scenario
+from sedmag.config import DEFAULT_REGION, DroneConfig, Scenario
 from sedmag.deployment import Deployment, generate_deployment, load_deployment, unit_disk_graph
-from sedmag.errors import PlannerError
+from sedmag.energy import leg_lengths, paper_energy_j, rotary_wing_energy_j
+from sedmag.errors import ConfigError, PlannerError
+from sedmag.io.shipped import resolve_deployment
 from sedmag.localization import can_localize, pad_ragged, trilaterate
 from sedmag.protocol import (
     Arrived,
@@ -256,7 +258,16 @@ def build_deployment(scenario: Scenario, rng: np.random.Generator) -> Deployment
     r = scenario.radio.sensor_range_m
     region = None if scenario.region is None else make_region(scenario.region)
     if scenario.deployment_file is not None:
-        return load_deployment(scenario.deployment_file, r, region=region)
+        path = resolve_deployment(scenario.deployment_file)
+        if path.lower().endswith((".geojson", ".json")):
+            from sedmag.io.geo import load_deployment_geojson
+
+            if scenario.origin is None:
+                raise ConfigError(f"{path}: a GeoJSON deployment needs the local frame's "
+                                  f"origin (Scenario.origin or --origin LAT,LON); "
+                                  f"sedmag.io.geo.points_centroid gives the points' centre")
+            return load_deployment_geojson(path, r, origin=scenario.origin, region=region)
+        return load_deployment(path, r, region=region)
     region = region or make_region(DEFAULT_REGION)
     n = scenario.sensors
     if scenario.density_per_m2 is not None:
@@ -408,13 +419,8 @@ def _result(scenario: Scenario, planner: Planner, seed: int, world: World,
     errors = np.linalg.norm(estimates - deployment.positions, axis=1)
     rmse, mean_err, max_err = summarize_errors(errors)
     bound = world.crlb(deployment.positions)
-    per_drone = tuple(
-        DroneStats(path_length_m=d.path_m, beacon_points=d.beacons,
-                   energy_j=d.path_m * cfg.move_energy_j_per_m + d.beacons * cfg.beacon_energy_j,
-                   latency_s=d.beacons * cfg.beacon_airtime_s + d.path_m / cfg.speed_mps
-                   + d.wait_s, wait_s=d.wait_s,
-                   sensors_assigned=_assigned(facts))
-        for d, facts in zip(drones, info, strict=True))
+    per_drone = tuple(_drone_stats(d, i, trace, cfg, facts)
+                      for i, (d, facts) in enumerate(zip(drones, info, strict=True)))
     localized_ratio = float(world.localized.mean())
     received = world.received()
     planner_info: dict[str, Any] = info[0] if len(info) == 1 else {"drones": info}
@@ -433,12 +439,28 @@ def _result(scenario: Scenario, planner: Planner, seed: int, world: World,
         ids=deployment.ids, true_positions=deployment.positions, estimates=estimates,
         localized=world.localized.copy(), beacons_received=received,
         links=world.true_links, region=vertices(deployment.region), trace=tuple(trace),
-        sectors=tuple(b.sector for b in briefs))
+        sectors=tuple(b.sector for b in briefs), crlb_m=bound)
 
 
-def _assigned(facts: dict[str, Any]) -> int | None:
-    value = facts.get("sensors_assigned")
-    return int(value) if isinstance(value, (int, np.integer)) else None
+def _drone_stats(d: _Drone, index: int, trace: list[TraceRow], cfg: DroneConfig,
+                 facts: dict[str, Any]) -> DroneStats:
+    """One drone's totals; both energy models (:mod:`sedmag.energy`) from its trace. A
+    drone waiting at the ground station hovers: that time is in its latency and, in the
+    rotary-wing model, costs hover power (the paper's model charges no time)."""
+    paper = paper_energy_j(d.path_m, d.beacons, move_energy_j_per_m=cfg.move_energy_j_per_m,
+                           beacon_energy_j=cfg.beacon_energy_j)
+    legs = leg_lengths(np.array([(r.x, r.y) for r in trace if r.drone == index]))
+    rotary = rotary_wing_energy_j(legs, d.beacons, speed_mps=cfg.speed_mps,
+                                  hover_s=cfg.hover_s, model=cfg.rotary_wing) \
+        + d.wait_s * cfg.rotary_wing.hover_power_w
+    assigned = facts.get("sensors_assigned")
+    return DroneStats(path_length_m=d.path_m, beacon_points=d.beacons,
+                      energy_j=rotary if cfg.energy_model == "rotary-wing" else paper,
+                      latency_s=d.beacons * cfg.beacon_airtime_s + d.path_m / cfg.speed_mps
+                      + d.wait_s,
+                      energy_paper_j=paper, energy_rotary_wing_j=rotary, wait_s=d.wait_s,
+                      sensors_assigned=int(assigned) if isinstance(assigned, (int, np.integer))
+                      else None)
 
 
 def _scenario_summary(scenario: Scenario, deployment: Deployment) -> dict[str, Any]:
@@ -448,7 +470,12 @@ def _scenario_summary(scenario: Scenario, deployment: Deployment) -> dict[str, A
         "density_per_m2": deployment.size / float(deployment.region.area),
         "sensor_range_m": scenario.radio.sensor_range_m,
         "altitude_m": scenario.drone.altitude_m,
+        "speed_mps": scenario.drone.speed_mps,
+        "beacon_airtime_s": scenario.drone.beacon_airtime_s,
         "sigma_db": scenario.radio.sigma_db,
         "reception": scenario.radio.reception,
         "min_beacons": scenario.localization.min_beacons,
+        "energy_model": scenario.drone.energy_model,
+        "beacon_hover_s": scenario.drone.hover_s,
+        **({} if scenario.origin is None else {"origin": list(scenario.origin)}),
     }
