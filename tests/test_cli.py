@@ -74,7 +74,7 @@ BAD_FILES = {
     (["--sensors", "many"], "not a valid integer"),
     (["--deployment", "/no/such/file.txt"], "no such file"),
     (["--sigma", "-1"], "sigma_db=-1"),
-    (["-o", "no_such_option=1"], "unexpected keyword"),
+    (["-o", "no_such_option=1"], "has no option 'no_such_option'; valid options: "),
     (["--drones", "2"], "single drone"),
     (["--json", "/no/such/dir/m.json"], "does not exist"),
     (["--json", "/proc/m.json"], "cannot write /proc/m.json"),

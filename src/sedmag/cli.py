@@ -1,10 +1,13 @@
 """Command line: ``sedmag run`` (one mission) and ``sedmag planners`` (SPEC section 7).
 
-Built on click. A user mistake (bad option, unreadable or malformed file, impossible
-scenario, unwritable output) ends with one line on stderr, ``sedmag: error: ...``, and
-exit status 1 (2 for a malformed command line); no traceback, and no output file is
-written unless the whole mission succeeded (files are written to a temporary name, then
-renamed).
+Built on click. The error contract: a user mistake (bad option, unreadable or malformed
+file, impossible scenario, unwritable output) ends with exactly one line on stderr,
+``sedmag: error: ...`` naming the input at fault, and exit status 1 (2 for a malformed
+command line); no traceback, and no output file (outputs are all-or-nothing, even across
+a crash: :mod:`sedmag.outputs`). Ctrl-C prints ``sedmag: aborted`` and exits 130; a
+second Ctrl-C exits at once. A bug (an exception that is not a user mistake) also ends
+in one line, ``sedmag: error: internal error: ...``, exit 70; set ``SEDMAG_TRACEBACK=1``
+to see its traceback.
 """
 
 from __future__ import annotations
@@ -12,31 +15,43 @@ from __future__ import annotations
 import json
 import math
 import os
+import signal
 import sys
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from types import FrameType
 from typing import Any
 
 import click
+from click.core import ParameterSource
 
-from sedmag.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
-from sedmag.errors import SedmagError
+from sedmag.config import MAX_COORDINATE_M, DroneConfig, LocalizationConfig, RadioConfig, Scenario
+from sedmag.errors import OutputError, SedmagError
+from sedmag.outputs import Output, check_outputs, recover_stale, write_outputs
 from sedmag.planners import get_planner, planner_names
-from sedmag.results import MissionResult, write_files
+from sedmag.results import MissionResult
 
 __all__ = ["cli", "main"]
 
+#: Name endings accepted for figures (matplotlib renders the format from the name).
+FIGURE_SUFFIXES = (".png",)
+
 
 def _check_writable(path: str | None, option: str) -> None:
-    if path is None:
-        return
-    p = Path(path)
-    parent = p.parent if str(p.parent) else Path(".")
-    if p.is_dir():
-        raise click.UsageError(f"{option} {path}: is a directory, expected a file name")
-    if not parent.is_dir():
-        raise click.UsageError(f"{option} {path}: directory {parent} does not exist")
-    if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
-        raise click.UsageError(f"{option} {path}: not writable")
+    if path is not None:
+        check_outputs([Output(option, path, lambda: b"")])
+
+
+def _prepare_outputs(outputs: list[Output], inputs: dict[str, str | None]) -> None:
+    """Check a command's outputs before any work; finish or undo interrupted writes."""
+    try:
+        check_outputs(outputs, inputs=inputs)
+    except OutputError as exc:  # a command-line mistake: exit status 2
+        raise click.UsageError(str(exc)) from None
+    for note in recover_stale({os.path.dirname(os.path.abspath(o.path)) for o in outputs}):
+        click.echo(f"sedmag: note: {note}", err=True)
 
 
 def _parse_region(text: str) -> tuple[tuple[float, float], ...]:
@@ -48,20 +63,45 @@ def _parse_region(text: str) -> tuple[tuple[float, float], ...]:
                                f"in metres") from None
     if len(points) < 3:
         raise click.UsageError(f"--region {text!r}: a polygon needs at least 3 vertices")
+    if not all(abs(c) <= MAX_COORDINATE_M for p in points for c in p):
+        raise click.UsageError(f"--region {text!r}: coordinates must be finite and within "
+                               f"+-{MAX_COORDINATE_M:g} m")
     return points
 
 
 def _parse_options(pairs: tuple[str, ...]) -> dict[str, Any]:
+    """``-o KEY=VALUE`` pairs: VALUE is read as JSON (numbers, true/false, null), else
+    kept as a string; dashes in KEY become underscores; a key given twice is refused."""
     out: dict[str, Any] = {}
     for pair in pairs:
         key, sep, raw = pair.partition("=")
         if not sep or not key:
             raise click.UsageError(f"--option {pair!r}: expected KEY=VALUE")
+        key = key.replace("-", "_")
+        if key in out:
+            raise click.UsageError(f"--option {key}: given twice")
         try:
-            out[key.replace("-", "_")] = json.loads(raw)
-        except json.JSONDecodeError:
-            out[key.replace("-", "_")] = raw
+            out[key] = json.loads(raw)
+        except (json.JSONDecodeError, RecursionError):
+            out[key] = raw
     return out
+
+
+def _given(name: str) -> bool:
+    """Whether option ``name`` was given on the command line (not defaulted)."""
+    source = click.get_current_context().get_parameter_source(name)
+    return source not in (None, ParameterSource.DEFAULT)
+
+
+def _refuse_conflicts(deployment: str | None, density: float | None) -> None:
+    """Options that contradict each other are refused, not silently overridden."""
+    if density is not None and _given("sensors"):
+        raise click.UsageError("give --sensors or --density, not both")
+    if deployment is not None:
+        for name in ("sensors", "density", "layout"):
+            if _given(name):
+                raise click.UsageError(f"--{name} has no effect with --deployment (the file "
+                                       f"fixes the sensors); give one or the other")
 
 
 def _metrics_table(result: MissionResult) -> str:
@@ -104,8 +144,8 @@ def planners() -> None:
 @click.option("--density", type=float, default=None,
               help="Sensors per m^2 instead of --sensors (e.g. 0.008 to 0.048).")
 @click.option("--drones", type=int, default=1, show_default=True, help="Number of drones.")
-@click.option("--seed", type=int, default=0, show_default=True,
-              help="The one seed of every random draw.")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
+              help="The one seed of every random draw (an integer >= 0).")
 @click.option("--deployment", type=click.Path(dir_okay=False), default=None,
               help="Text/CSV file of 'id x y' rows (metres, '#' comments).")
 @click.option("--layout", type=click.Choice(["grown", "uniform", "clustered"]), default="grown",
@@ -138,18 +178,29 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
     """Run one mission and report its metrics."""
     from sedmag.simulator import run_mission
 
-    for path, option in ((json_path, "--json"), (trace_path, "--trace"), (plot_path, "--plot")):
-        _check_writable(path, option)
     if deployment is not None and not Path(deployment).is_file():
         raise click.UsageError(f"--deployment {deployment}: no such file")
+    _refuse_conflicts(deployment, density)
     region = None if region_text is None else _parse_region(region_text)
     if region_size is not None:
         if region is not None:
             raise click.UsageError("give --region or --region-size, not both")
-        if not region_size > 0:
-            raise click.UsageError(f"--region-size {region_size}: must be > 0 m")
+        if not 0 < region_size <= MAX_COORDINATE_M:
+            raise click.UsageError(f"--region-size {region_size}: must be > 0 m and at most "
+                                   f"{MAX_COORDINATE_M:g} m")
         region = ((0.0, 0.0), (region_size, 0.0), (region_size, region_size),
                   (0.0, region_size))
+    result_box: list[MissionResult] = []
+
+    def result() -> MissionResult:
+        return result_box[0]
+
+    outputs = [Output(option, path, render, suffixes) for option, path, render, suffixes in (
+        ("--json", json_path, lambda: result().metrics_json(), ()),
+        ("--trace", trace_path, lambda: result().trace_csv(), ()),
+        ("--plot", plot_path, lambda: _render_plot(result()), FIGURE_SUFFIXES),
+    ) if path is not None]
+    _prepare_outputs(outputs, {"--deployment": deployment})
     planner = get_planner(planner_name, **_parse_options(planner_options))
     scenario = Scenario(
         sensors=sensors, density_per_m2=density, region=region, layout=layout,
@@ -157,17 +208,10 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         drones=drones, radio=RadioConfig(sigma_db=sigma_db),
         drone=DroneConfig(altitude_m=altitude_m),
         localization=LocalizationConfig(min_beacons=min_beacons))
-    result = run_mission(scenario, planner, seed=seed)
-    outputs: list[tuple[str | Path, str | bytes]] = []  # everything is rendered before any write
-    if json_path is not None:
-        outputs.append((json_path, result.metrics_json()))
-    if trace_path is not None:
-        outputs.append((trace_path, result.trace_csv()))
-    if plot_path is not None:
-        outputs.append((plot_path, _render_plot(result)))
-    write_files(outputs)
+    result_box.append(run_mission(scenario, planner, seed=seed))
+    write_outputs(outputs)  # everything is rendered before any file is written
     if not quiet:
-        click.echo(_metrics_table(result))
+        click.echo(_metrics_table(result()))
 
 
 @cli.command()
@@ -178,9 +222,10 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
               help="Sensor count (repeatable).")
 @click.option("--seeds", type=int, default=20, show_default=True,
               help="Missions per point: seeds first-seed .. first-seed + seeds - 1.")
-@click.option("--first-seed", type=int, default=0, show_default=True)
+@click.option("--first-seed", type=click.IntRange(min=0), default=0, show_default=True)
 @click.option("--drones", type=int, default=1, show_default=True, help="Drones per mission.")
-@click.option("--workers", type=int, default=2, show_default=True, help="Worker processes.")
+@click.option("--workers", type=int, default=2, show_default=True,
+              help="Worker processes (capped at the CPU cores available).")
 @click.option("--sigma", "sigma_db", type=float, default=math.sqrt(3), show_default="sqrt(3)")
 @click.option("--altitude", "altitude_m", type=float, default=1.0, show_default=True)
 @click.option("--layout", type=click.Choice(["grown", "uniform", "clustered"]), default="grown",
@@ -197,28 +242,51 @@ def sweep(planners_: tuple[str, ...], sensor_counts: tuple[int, ...], seeds: int
     of means with 95 % confidence half-widths."""
     from sedmag.experiments import markdown_table, run_sweep, summarize, sweep_tasks
 
-    _check_writable(rows_path, "--rows")
-    _check_writable(figure_path, "--figure")
-    if seeds < 1 or workers < 1:
-        raise click.UsageError("--seeds and --workers must be >= 1")
+    summary_box: list[list[dict[str, Any]]] = []
+    rows_box: list[list[dict[str, Any]]] = []
+    outputs = [Output(option, path, render, suffixes) for option, path, render, suffixes in (
+        ("--rows", rows_path, lambda: "".join(json.dumps(r) + "\n" for r in rows_box[0]), ()),
+        ("--figure", figure_path, lambda: _render_sweep(summary_box[0], list(planners_)),
+         FIGURE_SUFFIXES),
+    ) if path is not None]
+    _prepare_outputs(outputs, {})
+    workers = check_sweep_options(planners_, sensor_counts, seeds, first_seed, workers)
+    base = Scenario(layout=layout, drones=drones, radio=RadioConfig(sigma_db=sigma_db),
+                    drone=DroneConfig(altitude_m=altitude_m))
+    tasks = sweep_tasks(planners_, sensor_counts, range(first_seed, first_seed + seeds),
+                        scenario=base)
+    rows_box.append(run_sweep(tasks, workers=workers, progress=not quiet))
+    summary_box.append(summarize(rows_box[0]))
+    write_outputs(outputs)
+    click.echo(markdown_table(summary_box[0]))
+
+
+def check_sweep_options(planners_: tuple[str, ...], sensor_counts: tuple[int, ...],
+                        seeds: int, first_seed: int, workers: int) -> int:
+    """Validate a sweep's grid before any mission runs; the worker count to use.
+
+    Planner names, sensor counts (through :class:`~sedmag.config.Scenario`'s limits),
+    seeds, and the total size (:func:`~sedmag.experiments.check_sweep_size`); the worker
+    count is capped at the available cores, with a note on stderr when it is.
+    """
+    from sedmag.experiments import check_sweep_size, worker_count
+
+    if seeds < 1:
+        raise click.UsageError(f"--seeds {seeds}: must be >= 1")
+    if workers < 1:
+        raise click.UsageError(f"--workers {workers}: must be >= 1")
     for name in planners_:
         get_planner(name)
     for n in sensor_counts:
         if n < 1:
             raise click.UsageError(f"--sensors {n}: must be >= 1")
-    base = Scenario(layout=layout, drones=drones, radio=RadioConfig(sigma_db=sigma_db),
-                    drone=DroneConfig(altitude_m=altitude_m))
-    tasks = sweep_tasks(planners_, sensor_counts, range(first_seed, first_seed + seeds),
-                        scenario=base)
-    rows = run_sweep(tasks, workers=workers, progress=not quiet)
-    summary = summarize(rows)
-    outputs: list[tuple[str | Path, str | bytes]] = []
-    if rows_path is not None:
-        outputs.append((rows_path, "".join(json.dumps(r) + "\n" for r in rows)))
-    if figure_path is not None:
-        outputs.append((figure_path, _render_sweep(summary, list(planners_))))
-    write_files(outputs)
-    click.echo(markdown_table(summary))
+        Scenario(sensors=n)
+    total = len(planners_) * len(sensor_counts) * seeds
+    check_sweep_size(total)
+    count, note = worker_count(workers, total)
+    if note:
+        click.echo(f"sedmag: note: {note}", err=True)
+    return count
 
 
 def _png(draw: Any, figsize: tuple[float, float]) -> bytes:
@@ -250,23 +318,76 @@ def _render_sweep(summary: list[dict[str, Any]], planners: list[str]) -> bytes:
                                        planners=planners), (12, 8.4))
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Entry point: run the CLI, turning user mistakes into one line on stderr."""
+class Interrupted(BaseException):
+    """Raised by the first Ctrl-C (SIGINT). Not a ``KeyboardInterrupt``, so that click
+    does not print its own blank line; cleanup code (``finally``, staging removal, the
+    sweep's worker shutdown) runs as for any exception."""
+
+
+@contextmanager
+def _sigint_policy() -> Iterator[None]:
+    """First SIGINT: raise :class:`Interrupted` (clean stop). Second: exit at once (130),
+    whatever the first one's cleanup is doing. The previous handler is restored."""
+
+    def exit_now(signum: int, frame: FrameType | None) -> None:
+        os._exit(130)
+
+    def stop(signum: int, frame: FrameType | None) -> None:
+        signal.signal(signal.SIGINT, exit_now)
+        raise Interrupted
+
     try:
-        cli.main(args=argv, prog_name="sedmag", standalone_mode=False)
-    except click.exceptions.Abort:
+        previous: Any = signal.signal(signal.SIGINT, stop)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _fail(message: str, code: int) -> None:
+    click.echo(f"sedmag: error: {' '.join(message.split())}", err=True)
+    sys.exit(code)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point: run the CLI under the error contract (see the module notes)."""
+    caught: list[warnings.WarningMessage] = []
+    try:
+        with _sigint_policy(), warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("default")
+            cli.main(args=argv, prog_name="sedmag", standalone_mode=False)
+    except (Interrupted, KeyboardInterrupt, click.exceptions.Abort):
         click.echo("sedmag: aborted", err=True)
         sys.exit(130)
     except click.ClickException as exc:
-        click.echo(f"sedmag: error: {exc.format_message()}", err=True)
-        sys.exit(exc.exit_code)
+        _fail(exc.format_message(), exc.exit_code)
     except SedmagError as exc:
-        click.echo(f"sedmag: error: {exc}", err=True)
-        sys.exit(1)
+        _fail(str(exc), 1)
+    except MemoryError:
+        _fail("out of memory; use a smaller field, region or sweep", 1)
     except OSError as exc:
         where = f"cannot write {exc.filename}: " if exc.filename else ""
-        click.echo(f"sedmag: error: {where}{exc.strerror or exc}", err=True)
-        sys.exit(1)
+        _fail(f"{where}{exc.strerror or exc}", 1)
+    except Exception as exc:
+        if os.environ.get("SEDMAG_TRACEBACK"):
+            raise
+        _fail(f"internal error: {type(exc).__name__}: {exc} (please report it; "
+              f"SEDMAG_TRACEBACK=1 shows the traceback)", 70)
+    for w in _unique(caught):
+        click.echo(f"sedmag: warning: {' '.join(str(w.message).split())}", err=True)
+
+
+def _unique(caught: list[warnings.WarningMessage]) -> list[warnings.WarningMessage]:
+    seen: set[str] = set()
+    out = []
+    for w in caught:
+        if str(w.message) not in seen:
+            seen.add(str(w.message))
+            out.append(w)
+    return out
 
 
 if __name__ == "__main__":

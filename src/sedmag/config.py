@@ -8,16 +8,39 @@ message that names the value and the fix.
 from __future__ import annotations
 
 import math
+import numbers
+import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import ClassVar
 
-from sedmag.errors import ConfigError
+from sedmag.errors import ConfigError, ConfigTypeError
+from sedmag.validation import Interval, Limit, OneOf, check_fields
 
-__all__ = ["RadioConfig", "DroneConfig", "LocalizationConfig", "Scenario", "DEFAULT_REGION"]
+__all__ = ["RadioConfig", "DroneConfig", "LocalizationConfig", "Scenario", "DEFAULT_REGION",
+           "MAX_SENSORS", "MAX_COORDINATE_M", "MAX_SIGMA_DB", "LAYOUTS", "polygon_area"]
 
 #: The paper's monitoring area: 100 m x 100 m, as polygon vertices (m).
 DEFAULT_REGION: tuple[tuple[float, float], ...] = ((0.0, 0.0), (100.0, 0.0), (100.0, 100.0),
                                                    (0.0, 100.0))
 
+
+#: The largest field a mission accepts (generated or loaded), sensors. The scalable code
+#: paths are measured up to 1e5 sensors (docs/algorithms.md); beyond that memory, not
+#: an algorithm, is the limit, so more is refused instead of attempted.
+MAX_SENSORS = 100_000
+
+#: The largest |coordinate| of a region vertex or sensor, m (10,000 km: any planar frame
+#: on Earth). Larger values are refused so that areas and distances stay finite.
+MAX_COORDINATE_M = 1e7
+
+#: The largest shadowing standard deviation, dB. At 20 dB one standard deviation
+#: already multiplies a reported distance by 10**(20 / 33) ~ 4 (exponent 3.3); beyond it
+#: the RSS-to-distance model carries no information and distances overflow.
+MAX_SIGMA_DB = 20.0
+
+#: Field generators (see :mod:`sedmag.deployment`).
+LAYOUTS = ("grown", "uniform", "clustered")
 
 #: The CC2420's highest output power, dBm: the default ceiling of the drone's power control.
 MAX_DRONE_POWER_DBM = 0.0
@@ -26,6 +49,37 @@ MAX_DRONE_POWER_DBM = 0.0
 def _require(ok: bool, message: str) -> None:
     if not ok:
         raise ConfigError(message)
+
+
+def polygon_area(points: Sequence[tuple[float, float]]) -> float:
+    """Area of a simple polygon (m^2) by the shoelace formula."""
+    total = 0.0
+    for (x0, y0), (x1, y1) in zip(points, [*points[1:], points[0]], strict=True):
+        total += x0 * y1 - x1 * y0
+    return abs(total) / 2.0
+
+
+def _region_tuple(region: object) -> tuple[tuple[float, float], ...]:
+    """``region`` as a tuple of finite (x, y) pairs within MAX_COORDINATE_M, or an error."""
+    if isinstance(region, (str, bytes)) or not isinstance(region, Sequence):
+        raise ConfigTypeError(f"region={region!r}: must be a sequence of (x, y) vertices, m")
+    out = []
+    for point in region:
+        ok = (isinstance(point, Sequence) and not isinstance(point, (str, bytes))
+              and len(point) == 2
+              and all(isinstance(c, numbers.Real) and not isinstance(c, bool) for c in point))
+        if not ok:
+            raise ConfigTypeError(f"region vertex {point!r}: must be a pair of numbers (x, y), m")
+        x, y = float(point[0]), float(point[1])
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise ConfigError(f"region vertex ({x}, {y}): coordinates must be finite, m")
+        if max(abs(x), abs(y)) > MAX_COORDINATE_M:
+            raise ConfigError(f"region vertex ({x:g}, {y:g}): coordinates must be within "
+                              f"+-{MAX_COORDINATE_M:g} m")
+        out.append((x, y))
+    if len(out) < 3:
+        raise ConfigError("region needs at least 3 vertices")
+    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -53,10 +107,17 @@ class RadioConfig:
     sigma_db: float = math.sqrt(3.0)
     two_slope: bool = False
 
+    limits: ClassVar[dict[str, Limit]] = {
+        "tx_power_dbm": Interval(-100, 30, unit="dBm"),
+        "sensitivity_dbm": Interval(-200, 30, unit="dBm"),
+        "pl_ref_db": Interval(0, 200, unit="dB"),
+        "ref_distance_m": Interval(0, 1000, closed="right", unit="m"),
+        "exponent": Interval(1, 10, unit=""),
+        "sigma_db": Interval(0, MAX_SIGMA_DB, unit="dB"),
+    }
+
     def __post_init__(self) -> None:
-        _require(self.sigma_db >= 0, f"sigma_db={self.sigma_db} must be >= 0 dB")
-        _require(self.exponent > 0, f"exponent={self.exponent} must be > 0")
-        _require(self.ref_distance_m > 0, "ref_distance_m must be > 0 m")
+        check_fields(self)
         _require(self.tx_power_dbm > self.sensitivity_dbm,
                  f"tx_power_dbm={self.tx_power_dbm} must exceed sensitivity_dbm="
                  f"{self.sensitivity_dbm}, or nothing is ever heard")
@@ -97,14 +158,17 @@ class DroneConfig:
     beacon_airtime_s: float = 20 * 8 / 250_000
     max_range_m: float | None = None
 
+    limits: ClassVar[dict[str, Limit]] = {
+        "altitude_m": Interval(0, None, unit="m"),
+        "speed_mps": Interval(0, 1000, closed="right", unit="m/s"),
+        "move_energy_j_per_m": Interval(0, None, unit="J/m"),
+        "beacon_energy_j": Interval(0, None, unit="J"),
+        "beacon_airtime_s": Interval(0, 3600, unit="s"),
+        "max_range_m": Interval(0, MAX_COORDINATE_M, closed="right", unit="m"),
+    }
+
     def __post_init__(self) -> None:
-        _require(self.altitude_m >= 0, f"altitude_m={self.altitude_m} must be >= 0 m")
-        _require(self.speed_mps > 0, f"speed_mps={self.speed_mps} must be > 0 m/s")
-        _require(self.move_energy_j_per_m >= 0 and self.beacon_energy_j >= 0,
-                 "energy costs must be >= 0 J")
-        _require(self.beacon_airtime_s >= 0, "beacon_airtime_s must be >= 0 s")
-        _require(self.max_range_m is None or self.max_range_m > 0,
-                 f"max_range_m={self.max_range_m} must be > 0 m")
+        check_fields(self)
 
 
 @dataclass(frozen=True)
@@ -125,10 +189,14 @@ class LocalizationConfig:
     collinearity_tol_m: float = 0.05
     solver_iterations: int = 20
 
+    limits: ClassVar[dict[str, Limit]] = {
+        "min_beacons": Interval(3, 1000),
+        "collinearity_tol_m": Interval(0, 100, closed="right", unit="m"),
+        "solver_iterations": Interval(1, 1000),
+    }
+
     def __post_init__(self) -> None:
-        _require(self.min_beacons >= 3, f"min_beacons={self.min_beacons} must be >= 3")
-        _require(self.collinearity_tol_m > 0, "collinearity_tol_m must be > 0 m")
-        _require(self.solver_iterations >= 1, "solver_iterations must be >= 1")
+        check_fields(self)
 
 
 @dataclass(frozen=True)
@@ -162,17 +230,35 @@ class Scenario:
     localization: LocalizationConfig = field(default_factory=LocalizationConfig)
     max_resamples: int = 100
 
+    limits: ClassVar[dict[str, Limit]] = {
+        "sensors": Interval(1, MAX_SENSORS),
+        "density_per_m2": Interval(0, None, closed="neither", unit="sensors/m^2"),
+        "layout": OneOf(LAYOUTS),
+        "drones": Interval(1, 1000),
+        "max_resamples": Interval(1, 10_000),
+    }
+
     def __post_init__(self) -> None:
-        _require(self.deployment_file is not None or self.density_per_m2 is not None
-                 or self.sensors >= 1, f"sensors={self.sensors} must be >= 1")
-        _require(self.density_per_m2 is None or self.density_per_m2 > 0,
-                 f"density_per_m2={self.density_per_m2} must be > 0 sensors/m^2")
-        _require(self.layout in ("grown", "uniform", "clustered"),
-                 f"layout={self.layout!r} is unknown; use 'grown', 'uniform' or 'clustered'")
-        _require(self.drones >= 1, f"drones={self.drones} must be >= 1")
-        _require(self.region is None or len(self.region) >= 3,
-                 "region needs at least 3 vertices")
-        _require(self.max_resamples >= 1, "max_resamples must be >= 1")
+        if isinstance(self.deployment_file, os.PathLike):
+            object.__setattr__(self, "deployment_file", os.fspath(self.deployment_file))
+        if self.region is not None:
+            object.__setattr__(self, "region", _region_tuple(self.region))
+        check_fields(self)
+        for name, kind in (("radio", RadioConfig), ("drone", DroneConfig),
+                           ("localization", LocalizationConfig)):
+            if not isinstance(getattr(self, name), kind):
+                raise ConfigTypeError(f"{name}={getattr(self, name)!r}: must be a "
+                                      f"sedmag.{kind.__name__}")
+        if self.density_per_m2 is not None and self.deployment_file is None:
+            area = polygon_area(self.region or DEFAULT_REGION)
+            count = self.density_per_m2 * area
+            _require(count <= MAX_SENSORS,
+                     f"density_per_m2={self.density_per_m2:g} over {area:g} m^2 gives "
+                     f"{count:.3g} sensors; at most {MAX_SENSORS} are supported")
+        h, r = self.drone.altitude_m, self.radio.sensor_range_m
+        _require(h < r, f"altitude_m={h:g} is at or above the sensor range ({r:.2f} m with "
+                        f"these radio settings): a beacon sent at the sensors' power reaches "
+                        f"no sensor on the ground; use an altitude below {r:.2f} m")
 
     @property
     def drone_max_range_m(self) -> float:

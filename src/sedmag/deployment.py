@@ -21,6 +21,11 @@ Layouts
     a Gaussian offset (standard deviation ``cluster_spread_m``, default 8 m) from a
     centre chosen uniformly at random; offsets that leave the region are redrawn.
 
+Every generator loop is bounded: the rejection loops give up after a fixed number of
+rounds, and the grown layout after a budget of random draws that is set from the
+region's size in sensor footprints (refused at once when even that budget would be too
+large, e.g. 60 sensors in a 1e6 m x 1e6 m square); each bound is named in its error.
+
 The paper assumes the sensor graph is connected. Generators therefore redraw until the
 unit-disk graph at the sensor range is connected, at most ``max_resamples`` times, then
 fail with a :class:`~sedmag.errors.DeploymentError` that says what to change. The
@@ -30,6 +35,7 @@ resulting fields are connected fields, i.e. drawn *conditioned on* connectivity.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -39,6 +45,7 @@ from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from sedmag.config import MAX_COORDINATE_M, MAX_SENSORS
 from sedmag.errors import DeploymentError
 
 __all__ = [
@@ -50,7 +57,16 @@ __all__ = [
     "generate_deployment",
     "unit_disk_graph",
     "is_connected",
+    "growth_budget",
+    "MAX_GROWTH_DRAWS",
 ]
+
+#: Rounds of a rejection loop (uniform points in a polygon, cluster offsets) before it
+#: gives up; one or two rounds suffice for any polygon of positive area.
+MAX_REJECTION_ROUNDS = 1000
+
+#: The largest number of random candidates the grown layout may draw (about a minute).
+MAX_GROWTH_DRAWS = 20_000_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -83,11 +99,17 @@ def uniform_positions(n: int, region: shapely.Polygon, rng: np.random.Generator)
     minx, miny, maxx, maxy = region.bounds
     fill = region.area / ((maxx - minx) * (maxy - miny))
     out = np.empty((0, 2))
-    while out.shape[0] < n:
+    for _ in range(MAX_REJECTION_ROUNDS):
+        if out.shape[0] >= n:
+            return out[:n]
         batch = int(math.ceil((n - out.shape[0]) / fill * 1.2)) + 8
         pts = rng.uniform((minx, miny), (maxx, maxy), size=(batch, 2))
         out = np.vstack([out, pts[shapely.contains_xy(region, pts[:, 0], pts[:, 1])]])
-    return out[:n]
+    if out.shape[0] >= n:
+        return out[:n]
+    raise DeploymentError(f"could not place {n} uniform points in the region in "
+                          f"{MAX_REJECTION_ROUNDS} rounds (it fills {fill:.2g} of its "
+                          f"bounding box); use a less thin region")
 
 
 def clustered_positions(n: int, region: shapely.Polygon, rng: np.random.Generator, *,
@@ -95,12 +117,30 @@ def clustered_positions(n: int, region: shapely.Polygon, rng: np.random.Generato
     """``n`` points (m) of a Thomas cluster process in ``region`` (see module notes)."""
     centres = uniform_positions(max(1, round(n / cluster_size)), region, rng)
     out = np.empty((0, 2))
-    while out.shape[0] < n:
+    for _ in range(MAX_REJECTION_ROUNDS):
+        if out.shape[0] >= n:
+            return out[:n]
         k = n - out.shape[0]
         pts = centres[rng.integers(0, len(centres), size=k)]
         pts = pts + rng.normal(0.0, cluster_spread_m, size=(k, 2))
         out = np.vstack([out, pts[shapely.contains_xy(region, pts[:, 0], pts[:, 1])]])
-    return out[:n]
+    if out.shape[0] >= n:
+        return out[:n]
+    raise DeploymentError(f"clustered layout: placed {out.shape[0]} of {n} sensors in "
+                          f"{MAX_REJECTION_ROUNDS} rounds of redrawing offsets that left the "
+                          f"region; use a wider region or the uniform layout")
+
+
+def growth_budget(n: int, area_m2: float, range_m: float) -> int:
+    """Random candidates the grown layout may draw for ``n`` sensors (see module notes).
+
+    Placing the ``k``-th sensor takes about ``F / k`` draws while the placed disks do not
+    overlap, where ``F = area / (pi r^2)`` is the region's size in sensor footprints, so
+    the whole field takes about ``F (1 + ln n)``; the budget is 20 times that, plus 100
+    draws per sensor.
+    """
+    footprints = max(area_m2 / (math.pi * range_m * range_m), 1.0)
+    return int(min(20 * footprints * (1 + math.log(max(n, 1))) + 100 * n, 1e18))
 
 
 def grown_positions(n: int, region: shapely.Polygon, rng: np.random.Generator, *,
@@ -111,11 +151,25 @@ def grown_positions(n: int, region: shapely.Polygon, rng: np.random.Generator, *
     arrived; candidates are checked against it and, by brute force, against the newer
     points, so the cost stays O(n log n) in practice.
     """
+    budget = growth_budget(n, region.area, range_m)
+    if budget > MAX_GROWTH_DRAWS:
+        raise DeploymentError(
+            f"grown layout: a region of {region.area:.3g} m^2 is "
+            f"{region.area / (math.pi * range_m**2):.3g} sensor footprints (range "
+            f"{range_m:.2f} m); growing {n} sensors there would take about {budget:.2g} "
+            f"random draws (limit {MAX_GROWTH_DRAWS:.2g}); use a smaller region or a denser "
+            f"field")
     out = np.empty((n, 2))
     out[0] = uniform_positions(1, region, rng)[0]
     placed, tree, in_tree = 1, cKDTree(out[:1]), 1
     r2 = range_m * range_m
+    draws = 0
     while placed < n:
+        if draws >= budget:
+            raise DeploymentError(
+                f"grown layout: placed {placed} of {n} sensors in {budget} random draws "
+                f"(the bound for this region and range); use a smaller region")
+        draws += batch
         cands = uniform_positions(batch, region, rng)
         near, _ = tree.query(cands, distance_upper_bound=range_m)
         ok = np.isfinite(near)
@@ -183,12 +237,50 @@ def generate_deployment(n: int, region: shapely.Polygon, layout: str, range_m: f
         f"region, or the 'grown' layout")
 
 
+#: A sensor id: a decimal integer (no underscores, no '+').
+_ID = re.compile(r"-?[0-9]+")
+#: A coordinate: a plain decimal number, optionally with an exponent (no underscores,
+#: 'inf', 'nan' or hexadecimal, all of which Python's ``float`` would accept).
+_NUMBER = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
+_INT64 = 2**63
+
+
 def _is_number(text: str) -> bool:
+    return _NUMBER.fullmatch(text) is not None
+
+
+def _read_text(path: Path) -> str:
+    """The file's text: UTF-8, with or without a byte-order mark; anything else (UTF-16,
+    binary) is refused with a message that says what the file seems to be."""
     try:
-        float(text)
-    except ValueError:
-        return False
-    return True
+        data = path.read_bytes()
+    except OSError as exc:
+        raise DeploymentError(f"cannot read deployment file {path}: {exc.strerror}") from None
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise DeploymentError(f"{path}: UTF-16 text; save it as UTF-8 (plain text)")
+    if b"\x00" in data:
+        raise DeploymentError(f"{path}: a binary file (it contains NUL bytes), not text rows "
+                              f"of 'id x y'")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise DeploymentError(f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at "
+                              f"offset {exc.start})") from None
+
+
+def _parse_row(path: Path, lineno: int, raw: str, fields: list[str]) -> tuple[int, float, float]:
+    bad = f"{path}:{lineno}: expected 'id x y' (integer id, finite metres), got {raw.strip()!r}"
+    if len(fields) != 3 or not _ID.fullmatch(fields[0]) or not all(
+            _NUMBER.fullmatch(f) for f in fields[1:]):
+        raise DeploymentError(bad)
+    ident, x, y = int(fields[0]), float(fields[1]), float(fields[2])
+    if not -_INT64 <= ident < _INT64:
+        raise DeploymentError(f"{path}:{lineno}: id {fields[0][:30]} does not fit a 64-bit "
+                              f"integer")
+    if not (abs(x) <= MAX_COORDINATE_M and abs(y) <= MAX_COORDINATE_M):
+        raise DeploymentError(f"{path}:{lineno}: coordinates must be finite and within "
+                              f"+-{MAX_COORDINATE_M:g} m, got {raw.strip()[:60]!r}")
+    return ident, x, y
 
 
 def load_deployment(path: str | Path, range_m: float, *,
@@ -196,6 +288,9 @@ def load_deployment(path: str | Path, range_m: float, *,
     """Load ``id x y`` rows (whitespace or comma separated, ``#`` comments) from ``path``.
 
     A first row of three non-numeric names (a CSV header such as ``id,x,y``) is skipped.
+    The file is UTF-8 (a byte-order mark is allowed and ignored); ids are decimal integers
+    that fit 64 bits, coordinates plain decimal numbers (``1e3`` yes; ``1_0``, ``inf``,
+    ``nan``, ``0x10`` no), at most :data:`~sedmag.config.MAX_SENSORS` rows.
 
     The region defaults to the bounding box of the sensors, padded by one sensor range
     so that static planners and searches have room around the outermost sensors.
@@ -203,13 +298,11 @@ def load_deployment(path: str | Path, range_m: float, *,
     Raises
     ------
     DeploymentError
-        For a missing, empty or malformed file, duplicate ids, or a disconnected graph.
+        For a missing, unreadable, empty or malformed file, duplicate ids, too many
+        sensors, or a disconnected graph.
     """
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise DeploymentError(f"cannot read deployment file {path}: {exc.strerror}") from None
+    text = _read_text(path)
     ids: list[int] = []
     xy: list[tuple[float, float]] = []
     for lineno, raw in enumerate(text.splitlines(), start=1):
@@ -219,18 +312,11 @@ def load_deployment(path: str | Path, range_m: float, *,
         fields = line.split()
         if not ids and len(fields) == 3 and not any(_is_number(f) for f in fields):
             continue  # a header row
-        try:
-            if len(fields) != 3:
-                raise ValueError
-            ident, x, y = int(fields[0]), float(fields[1]), float(fields[2])
-            if not (math.isfinite(x) and math.isfinite(y)):
-                raise ValueError
-        except ValueError:
-            raise DeploymentError(
-                f"{path}:{lineno}: expected 'id x y' (integer id, finite metres), "
-                f"got {raw.strip()!r}") from None
+        ident, x, y = _parse_row(path, lineno, raw, fields)
         ids.append(ident)
         xy.append((x, y))
+        if len(ids) > MAX_SENSORS:
+            raise DeploymentError(f"{path}: more than {MAX_SENSORS} sensors (the limit)")
     if not ids:
         raise DeploymentError(f"{path}: no sensors (expected rows of 'id x y')")
     ids_arr = np.asarray(ids, dtype=np.int64)

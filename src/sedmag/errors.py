@@ -1,7 +1,8 @@
 """The package's exceptions: one base class, so the CLI can turn any user mistake into
 one line on stderr."""
 
-__all__ = ["SedmagError", "ConfigError", "DeploymentError", "PlannerError"]
+__all__ = ["SedmagError", "ConfigError", "ConfigTypeError", "DeploymentError", "PlannerError",
+           "OutputError"]
 
 
 class SedmagError(Exception):
@@ -18,3 +19,11 @@ class DeploymentError(SedmagError, ValueError):
 
 class PlannerError(SedmagError, ValueError):
     """An unknown planner, or a planner that broke the simulator's rules."""
+
+
+class ConfigTypeError(ConfigError, TypeError):
+    """A configuration value has the wrong type (e.g. ``sensors="abc"``)."""
+
+
+class OutputError(SedmagError):
+    """An output file cannot be written (or two outputs name the same file)."""

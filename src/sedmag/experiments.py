@@ -10,6 +10,8 @@ deployment for every planner, so planners are compared on the same fields.
 from __future__ import annotations
 
 import math
+import os
+import signal
 from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field, replace
@@ -18,8 +20,53 @@ from typing import Any
 import numpy as np
 
 from sedmag.config import Scenario
+from sedmag.errors import ConfigError
 
-__all__ = ["SweepTask", "sweep_tasks", "run_task", "run_sweep", "summarize", "markdown_table"]
+__all__ = ["SweepTask", "sweep_tasks", "run_task", "run_sweep", "summarize", "markdown_table",
+           "available_cores", "worker_count", "check_sweep_size", "MAX_SWEEP_TASKS"]
+
+#: The most missions one sweep may hold (its task list and rows stay in memory).
+MAX_SWEEP_TASKS = 100_000
+
+
+def available_cores() -> int:
+    """CPU cores this process may run on (its affinity mask where the OS has one)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)
+
+
+def worker_count(requested: int, tasks: int | None = None) -> tuple[int, str | None]:
+    """Worker processes to start for ``requested`` (>= 1): at most the available cores
+    (more only compete for them; results are the same for any count) and at most one
+    per task.
+
+    Returns
+    -------
+    (workers, note): ``note`` says so when the request was capped at the cores, else None.
+
+    Raises
+    ------
+    ConfigError
+        For ``requested < 1``.
+    """
+    if isinstance(requested, bool) or not isinstance(requested, int) or requested < 1:
+        raise ConfigError(f"workers={requested!r}: must be an integer >= 1")
+    cores = available_cores()
+    workers = min(requested, cores)
+    note = (f"--workers {requested} capped at {cores}, the CPU cores available"
+            if workers < requested else None)
+    if tasks is not None:
+        workers = max(1, min(workers, tasks))
+    return workers, note
+
+
+def check_sweep_size(count: int) -> None:
+    """Refuse a sweep of more than :data:`MAX_SWEEP_TASKS` missions."""
+    if count > MAX_SWEEP_TASKS:
+        raise ConfigError(f"the sweep has {count} missions; at most {MAX_SWEEP_TASKS} are "
+                          f"supported in one sweep: use fewer seeds, sensor counts or "
+                          f"planners, or several sweeps")
 
 #: Metrics summarized by :func:`summarize`, with their table headers.
 SUMMARY_METRICS: dict[str, str] = {
@@ -88,13 +135,39 @@ def run_sweep(tasks: Sequence[SweepTask], *, workers: int = 2,
                 rows.append(run_task(task))
                 bar.update()
         else:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
+            pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+            try:
                 for row in pool.map(run_task, tasks, chunksize=1):
                     rows.append(row)
                     bar.update()
+            except BaseException:
+                _stop_pool(pool)
+                raise
+            pool.shutdown(wait=True)
     finally:
         bar.close()
     return rows
+
+
+def _ignore_sigint() -> None:
+    """Worker initializer: Ctrl-C goes to the whole process group, but only the parent
+    handles it (it stops the workers), so workers print no tracebacks of their own."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Stop ``pool`` at once: cancel queued tasks and terminate running workers.
+
+    ``shutdown(wait=True)`` would wait for every running mission to finish (minutes);
+    Python < 3.14 has no public way to terminate the workers, so this reaches for the
+    executor's ``_processes`` table (documented fallback: nothing to terminate)."""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in processes:
+        if proc.is_alive():
+            proc.terminate()
+    for proc in processes:
+        proc.join(timeout=5)
 
 
 def _mean_ci(values: list[float]) -> tuple[float, float]:

@@ -8,7 +8,9 @@ of ``G`` from the root, costs each by the length of the walk that visits its nod
 order, and keeps the cheapest. This module provides
 
 * :func:`exact_dft_order`, that paper-faithful search, made practical by branch and bound with
-  a wall-time / expansion budget (exponential in the worst case, as in the paper);
+  a budget of expanded states (exponential in the worst case, as in the paper; the budget
+  is counted, not timed, so the result does not depend on the machine's load; an opt-in
+  wall-time limit exists and makes the result machine-dependent);
 * :func:`scalable_order`, an open travelling-salesman-path heuristic over the shortest-path
   metric of ``G`` (nearest-neighbour start, 2-opt and Or-opt with candidate lists, iterated
   local search), followed by a repair that makes the order *feasible*, i.e. every sensor after
@@ -89,6 +91,10 @@ class VisitingOrder:
     expanded : int
         Search states expanded (exact), or improving local-search moves made (scalable,
         including moves inside iterated-local-search kicks that were later undone).
+    stopped_by : str or None
+        What ended an unfinished exact search: ``"expansions"`` (its budget; reproducible)
+        or ``"time"`` (the opt-in wall-time limit; not reproducible), ``"size"`` (graph too
+        large for the search: greedy DFS order); ``None`` otherwise.
     """
 
     order: np.ndarray
@@ -96,6 +102,7 @@ class VisitingOrder:
     method: str
     proved_optimal: bool
     expanded: int
+    stopped_by: str | None = None
 
 
 # --------------------------------------------------------------------------- validation
@@ -954,10 +961,11 @@ class _ExactSearch:
     nbrs: list[list[int]]
     nbr_mask: list[int]
     nn_dist: list[float]
-    deadline: float
+    deadline: float | None
     max_expansions: int
     expanded: int = 0
     stopped: bool = False
+    stopped_by: str | None = None
 
     def __post_init__(self) -> None:
         self.n = len(self.nbrs)
@@ -1006,9 +1014,10 @@ class _ExactSearch:
         """Count one expansion; ``True`` (and remember it) once the budget is spent."""
         self.expanded += 1
         if self.expanded >= self.max_expansions:
-            self.stopped = True
-        elif self.expanded % 256 == 0 and time.monotonic() > self.deadline:
-            self.stopped = True
+            self.stopped, self.stopped_by = True, "expansions"
+        elif (self.deadline is not None and self.expanded % 256 == 0
+              and time.monotonic() > self.deadline):
+            self.stopped, self.stopped_by = True, "time"
         return self.stopped
 
     def run(self, root: int, best_order: list[int], best_len: float) -> tuple[list[int], float]:
@@ -1059,7 +1068,7 @@ def exact_dft_order(
     root: int,
     *,
     max_expansions: int = 2_000_000,
-    time_limit_s: float = 10.0,
+    time_limit_s: float | None = None,
 ) -> VisitingOrder:
     """Cheapest depth-first visiting order, as in the paper (Sec. III-A-1), by branch and bound.
 
@@ -1083,9 +1092,11 @@ def exact_dft_order(
     root : int
         Index of the first sensor.
     max_expansions : int, optional
-        Budget of search states expanded (default 2,000,000).
-    time_limit_s : float, optional
-        Wall-time budget, s (default 10).
+        Budget of search states expanded (default 2,000,000). The search is deterministic:
+        the same graph and budget give the same order on any machine, at any load.
+    time_limit_s : float or None, optional
+        Opt-in wall-time limit, s (default ``None``: none). When it stops the search the
+        order depends on the machine's speed and load, so it is not reproducible.
 
     Returns
     -------
@@ -1103,14 +1114,15 @@ def exact_dft_order(
     -----
     Exponential in the worst case, like the paper's search (77.8 s for 480 sensors there).
     Above 3000 nodes the all-pairs matrix is not built: the greedy DFS order is returned
-    with ``proved_optimal=False`` and ``expanded=0``.
+    with ``proved_optimal=False``, ``expanded=0`` and ``stopped_by="size"``.
     """
     start = time.monotonic()
     g = _as_graph(graph)
     n = g.shape[0]
     root = _check_root(root, n)
-    if max_expansions < 0 or time_limit_s < 0:
-        raise PlannerError("max_expansions and time_limit_s must be >= 0")
+    if max_expansions < 0 or (time_limit_s is not None
+                              and not (time_limit_s >= 0 and math.isfinite(time_limit_s))):
+        raise PlannerError("max_expansions and time_limit_s must be finite and >= 0")
     if n == 1:
         return VisitingOrder(np.array([root], dtype=np.int64), 0.0, "exact-dft", True, 0)
     adj = _Adjacency.from_csr(g)
@@ -1120,7 +1132,8 @@ def exact_dft_order(
                   zip(nbrs[u], adj.weights[adj.indptr[u] : adj.indptr[u + 1]], strict=True)}
         order = _greedy_dfs(nbrs, root, lambda last, v: weight.get((last, v), _INF))
         arr = np.asarray(order, dtype=np.int64)
-        return VisitingOrder(arr, _planned_length_csr(g, arr), "exact-dft", False, 0)
+        return VisitingOrder(arr, _planned_length_csr(g, arr), "exact-dft", False, 0,
+                             "size")
     dmat = dijkstra(g, directed=True)
     dist = dmat.tolist()
     order = _greedy_dfs(nbrs, root, lambda last, v: dist[last][v])
@@ -1132,13 +1145,13 @@ def exact_dft_order(
         nbrs=nbrs,
         nbr_mask=[sum(1 << v for v in nb) for nb in nbrs],
         nn_dist=masked.min(axis=1).tolist(),
-        deadline=start + time_limit_s,
+        deadline=None if time_limit_s is None else start + time_limit_s,
         max_expansions=max_expansions,
     )
     order, length = search.run(root, order, length)
     arr = np.asarray(order, dtype=np.int64)
     return VisitingOrder(arr, _planned_length_csr(g, arr), "exact-dft", not search.stopped,
-                         search.expanded)
+                         search.expanded, search.stopped_by)
 
 
 # --------------------------------------------------------------------------- dispatcher

@@ -10,8 +10,6 @@ import csv
 import io
 import json
 import math
-import os
-import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -154,38 +152,17 @@ class MissionResult:
 
 
 def write_files(outputs: list[tuple[str | Path, str | bytes]]) -> None:
-    """Write several files so that either all appear complete or none changes: every
-    content goes to a temporary file beside its target first, and only when all are
-    written are they renamed into place.
+    """Write several files so that either all appear complete or none changes, even
+    across a crash (see :func:`sedmag.outputs.commit_files`).
 
     Raises
     ------
-    OSError
-        With ``filename`` set to the target that could not be written.
+    OutputError
+        Naming the target that could not be written.
     """
-    staged: list[tuple[str, Path]] = []
-    umask = os.umask(0)
-    os.umask(umask)
-    try:
-        for path, content in outputs:
-            path = Path(path)
-            directory = path.parent if str(path.parent) else Path(".")
-            try:
-                fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp",
-                                           dir=directory)
-            except OSError as exc:
-                raise OSError(exc.errno, exc.strerror, str(path)) from None
-            staged.append((tmp, path))
-            with os.fdopen(fd, "wb" if isinstance(content, bytes) else "w") as fh:
-                fh.write(content)
-            os.chmod(tmp, 0o666 & ~umask)
-        for tmp, path in staged:
-            os.replace(tmp, path)
-        staged.clear()
-    finally:
-        for tmp, _ in staged:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
+    from sedmag.outputs import commit_files
+
+    commit_files(outputs)
 
 
 def summarize_errors(errors: np.ndarray) -> tuple[float, float, float]:

@@ -28,7 +28,7 @@ from scipy.spatial import cKDTree
 from sedmag.bounds import position_crlb
 from sedmag.config import DEFAULT_REGION, Scenario
 from sedmag.deployment import Deployment, generate_deployment, load_deployment, unit_disk_graph
-from sedmag.errors import PlannerError
+from sedmag.errors import ConfigTypeError, PlannerError
 from sedmag.localization import can_localize, pad_ragged, trilaterate
 from sedmag.protocol import (
     Arrived,
@@ -46,6 +46,7 @@ from sedmag.protocol import (
 from sedmag.radio import measure_distance, slant_to_ground
 from sedmag.regions import grid_sectors, make_region, vertices
 from sedmag.results import DroneStats, MissionResult, TraceRow, summarize_errors
+from sedmag.validation import check_planner_object, check_seed
 
 __all__ = ["World", "build_deployment", "run_mission"]
 
@@ -237,11 +238,16 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
 
     Raises
     ------
-    DeploymentError, ConfigError : for an unusable scenario.
+    DeploymentError, ConfigError : for an unusable scenario, or arguments of the wrong
+        type or value (``seed=None`` or ``-1``, a planner given by name, ...).
     PlannerError : if the planner breaks the rules (unknown action, range beyond the
         drone's power, no end).
     """
     wall0 = time.perf_counter()
+    if not isinstance(scenario, Scenario):
+        raise ConfigTypeError(f"scenario={scenario!r}: must be a sedmag.Scenario")
+    check_planner_object(planner)
+    seed = check_seed(seed)
     deploy_seq, radio_seq, planner_seq = np.random.SeedSequence(seed).spawn(3)
     if deployment is None:
         deployment = build_deployment(scenario, np.random.default_rng(deploy_seq))
@@ -269,7 +275,8 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
         planning_s += time.perf_counter() - t0
         actions += 1
         if actions > limit:
-            raise PlannerError(f"planner {planner.name!r} did not finish within {limit} actions")
+            raise PlannerError(f"planner {planner.name!r} did not finish within {limit} actions "
+                               f"(the simulator's bound: 200 per sensor + 10000)")
         pending[i] = _execute(world, drones[i], i, action, scenario, trace, ids)
         heapq.heappush(heap, (drones[i].clock_s, i))
     return _result(scenario, planner, seed, world, deployment, drones, trace, info,

@@ -7,6 +7,7 @@ fields are the planner's options).
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Mapping
 from types import MappingProxyType
 from typing import Any
@@ -25,7 +26,7 @@ from sedmag.planners.static import (
 )
 from sedmag.protocol import Planner
 
-__all__ = ["PLANNERS", "get_planner", "planner_names"]
+__all__ = ["PLANNERS", "get_planner", "planner_names", "planner_options"]
 
 PLANNERS: Mapping[str, Callable[..., Planner]] = MappingProxyType({
     "sedmag": SedmagPlanner,
@@ -46,19 +47,47 @@ def planner_names() -> list[str]:
     return list(PLANNERS)
 
 
-def get_planner(name: str, **options: Any) -> Planner:
-    """Build the planner registered as ``name`` with ``options``.
+def planner_options(name: str) -> list[str]:
+    """The option names (``-o KEY=VALUE`` keys) of planner ``name``, sorted.
 
-    Raises
-    ------
-    PlannerError
-        For an unknown name (the message lists the known ones) or a bad option.
+    Every init field of the planner's dataclass except ``name``, which is the planner's
+    registry identity and is not an option.
     """
+    factory = _factory(name)
+    if not dataclasses.is_dataclass(factory):
+        return []
+    return sorted(f.name for f in dataclasses.fields(factory) if f.init and f.name != "name")
+
+
+def _factory(name: str) -> Callable[..., Planner]:
+    if not isinstance(name, str):
+        raise PlannerError(f"planner name {name!r}: must be a string; choose one of: "
+                           + ", ".join(planner_names()))
     factory = PLANNERS.get(name)
     if factory is None:
         raise PlannerError(f"unknown planner {name!r}; choose one of: "
                            + ", ".join(planner_names()))
-    try:
-        return factory(**options)
-    except TypeError as exc:
-        raise PlannerError(f"planner {name!r}: {exc}") from None
+    return factory
+
+
+def get_planner(name: str, /, **options: Any) -> Planner:
+    """Build the planner registered as ``name`` with ``options``.
+
+    Options are checked against the planner's declared fields and limits
+    (:mod:`sedmag.validation`) when it is built.
+
+    Raises
+    ------
+    PlannerError
+        For an unknown name (the message lists the known ones) or an unknown option (the
+        message lists the valid ones).
+    ConfigError
+        For an option of the wrong type or out of its range (the message names it).
+    """
+    factory = _factory(name)
+    valid = planner_options(name)
+    unknown = sorted(set(options) - set(valid))
+    if unknown:
+        raise PlannerError(f"planner {name!r} has no option {unknown[0]!r}; valid options: "
+                           + ", ".join(valid))
+    return factory(**options)

@@ -41,17 +41,18 @@ from __future__ import annotations
 import math
 from collections.abc import Generator
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 import shapely
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import minimum_spanning_tree
 
-from sedmag.errors import ConfigError
 from sedmag.planners.base import require_single_drone
 from sedmag.planners.visits import SensorVisits
 from sedmag.planners.wsa import wsa_search
 from sedmag.protocol import Action, BeaconHeard, MissionBrief, Observation, PlanGenerator
+from sedmag.validation import Interval, Limit, check_fields
 
 __all__ = ["DreamsPlanner", "local_mst_links"]
 
@@ -120,13 +121,16 @@ class DreamsPlanner:
     sweep_rounds: int = 20
     sweep_radius_m: float = 2.0
 
+    limits: ClassVar[dict[str, Limit]] = {
+        "leg_m": Interval(0, 10_000, closed="right", unit="m"),
+        "max_legs": Interval(0, 1_000_000),
+        "reuse_tol_m": Interval(0, 100, unit="m"),
+        "sweep_rounds": Interval(0, 1000),
+        "sweep_radius_m": Interval(0, 100, closed="right", unit="m"),
+    }
+
     def __post_init__(self) -> None:
-        if self.leg_m is not None and not self.leg_m > 0:
-            raise ConfigError(f"leg_m={self.leg_m} must be > 0 m")
-        if self.max_legs < 0 or self.sweep_rounds < 0:
-            raise ConfigError("max_legs and sweep_rounds must be >= 0")
-        if not self.sweep_radius_m > 0:
-            raise ConfigError(f"sweep_radius_m={self.sweep_radius_m} must be > 0 m")
+        check_fields(self, owner=f"planner {self.name!r}")
 
     def plan(self, brief: MissionBrief, rng: np.random.Generator) -> PlanGenerator:
         """Fly one DREAMS mission (see the module docstring).

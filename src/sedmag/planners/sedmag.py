@@ -18,15 +18,16 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
-from sedmag.ordering import visiting_order
+from sedmag.ordering import METHODS, visiting_order
 from sedmag.planners.base import first_contact, require_single_drone
 from sedmag.planners.visits import SensorVisits
 from sedmag.planners.wsa import wsa_search
 from sedmag.protocol import MissionBrief, PlanGenerator
+from sedmag.validation import Interval, Limit, OneOf, check_fields
 
 __all__ = ["SedmagPlanner"]
 
@@ -38,7 +39,11 @@ class SedmagPlanner:
     Parameters
     ----------
     order_method : ``"scalable"`` (default) or ``"exact-dft"`` (the paper's DFT search).
-    exact_time_limit_s : wall-time budget of the exact search, s.
+    exact_max_expansions : budget of the exact search, in expanded search states
+        (deterministic: the same seed gives the same order on any machine).
+    exact_time_limit_s : opt-in wall-time limit of the exact search, s (default ``None``:
+        none). When set, the order may depend on the machine's load, and ``planner_info``
+        says ``"reproducible": false``.
     reuse_tol_m : reuse the previous beacon as the launch beacon when it was sent within
         this distance of the parent's believed position, m.
     sweep_rounds : rounds of the final sweep.
@@ -48,10 +53,23 @@ class SedmagPlanner:
 
     name: str = "sedmag"
     order_method: str = "scalable"
-    exact_time_limit_s: float = 10.0
+    exact_max_expansions: int = 500_000
+    exact_time_limit_s: float | None = None
     reuse_tol_m: float = 0.5
     sweep_rounds: int = 20
     sweep_radius_m: float = 2.0
+
+    limits: ClassVar[dict[str, Limit]] = {
+        "order_method": OneOf(METHODS),
+        "exact_max_expansions": Interval(1, 10**9),
+        "exact_time_limit_s": Interval(0, 86_400, closed="right", unit="s"),
+        "reuse_tol_m": Interval(0, 100, unit="m"),
+        "sweep_rounds": Interval(0, 1000),
+        "sweep_radius_m": Interval(0, 100, closed="right", unit="m"),
+    }
+
+    def __post_init__(self) -> None:
+        check_fields(self, owner=f"planner {self.name!r}")
 
     def plan(self, brief: MissionBrief, rng: np.random.Generator) -> PlanGenerator:
         """Fly one SEDMAG mission (see the module docstring).
@@ -89,11 +107,22 @@ class _Sedmag(SensorVisits):
             "order_method": order.method,
             "planned_length_m": order.planned_length_m,
             "order_proved_optimal": order.proved_optimal,
+            **order_facts(self.options, order),
             "root": int(self.tables.ids[root]),
             "final_sweep_visits": swept,
         }
 
     def _order_options(self) -> dict[str, Any]:
         if self.options.order_method == "exact-dft":
-            return {"time_limit_s": self.options.exact_time_limit_s}
+            return {"max_expansions": self.options.exact_max_expansions,
+                    "time_limit_s": self.options.exact_time_limit_s}
         return {}
+
+
+def order_facts(options: SedmagPlanner, order: Any) -> dict[str, Any]:
+    """What ``planner_info`` says about an exact search: states expanded, what stopped
+    it, and ``reproducible`` (false only under the opt-in wall-time limit)."""
+    if options.order_method != "exact-dft":
+        return {}
+    return {"order_expansions": order.expanded, "order_stopped_by": order.stopped_by,
+            "reproducible": options.exact_time_limit_s is None}

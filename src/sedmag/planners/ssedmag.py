@@ -47,7 +47,7 @@ from __future__ import annotations
 import math
 from collections.abc import Generator
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -55,8 +55,9 @@ from sedmag.graph import graph_reduction
 from sedmag.localization import can_localize
 from sedmag.ordering import visiting_order
 from sedmag.planners.base import DroneControl, first_contact
-from sedmag.planners.sedmag import SedmagPlanner, _Sedmag
+from sedmag.planners.sedmag import SedmagPlanner, _Sedmag, order_facts
 from sedmag.protocol import Action, Beacon, BeaconHeard, MissionBrief, Observation, PlanGenerator
+from sedmag.validation import Interval, Limit
 
 __all__ = ["SsedmagPlanner", "SsedmagReducedPlanner", "circle_candidates"]
 
@@ -106,7 +107,8 @@ class SsedmagPlanner(SedmagPlanner):
 
     Parameters
     ----------
-    order_method, exact_time_limit_s, reuse_tol_m, sweep_rounds, sweep_radius_m :
+    order_method, exact_max_expansions, exact_time_limit_s, reuse_tol_m, sweep_rounds,
+    sweep_radius_m :
         as :class:`~sedmag.planners.sedmag.SedmagPlanner`.
     reduced : visit only the fixed sensors of the graph reduction (SSEDMAG-reduced).
     fly_to_localized : fly to an indirectly localized target's estimate (paper Fig. 4a,
@@ -134,6 +136,14 @@ class SsedmagPlanner(SedmagPlanner):
     margin_m: float = 1.0
     min_baseline_m: float = 1.0
     merge_m: float = 0.3
+
+    limits: ClassVar[dict[str, Limit]] = {
+        "trust_range_factor": Interval(0, 100, closed="right"),
+        "removed_trust_range_factor": Interval(0, 100, closed="right"),
+        "margin_m": Interval(0, 100, unit="m"),
+        "min_baseline_m": Interval(0, 100, unit="m"),
+        "merge_m": Interval(0, 100, unit="m"),
+    }
 
     def plan(self, brief: MissionBrief, rng: np.random.Generator) -> PlanGenerator:
         """Fly one SSEDMAG mission (see the module docstring)."""
@@ -239,6 +249,7 @@ class _Ssedmag(_Sedmag):
             "order_method": order.method,
             "planned_length_m": order.planned_length_m,
             "order_proved_optimal": order.proved_optimal,
+            **order_facts(self.options, order),
             "root": int(self.tables.ids[root]),
             "visited_in_order": int(index.size),
             "final_sweep_visits": swept,

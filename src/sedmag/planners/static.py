@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import shapely
@@ -45,6 +45,7 @@ from sedmag.errors import ConfigError
 from sedmag.planners.base import DroneControl
 from sedmag.protocol import MissionBrief, PlanGenerator
 from sedmag.radio import ground_to_slant
+from sedmag.validation import Interval, Limit, OneOf, check_fields
 
 __all__ = [
     "BEACON_MODES",
@@ -504,10 +505,23 @@ def _fly(brief: MissionBrief, route: np.ndarray, resolution_m: float, mode: str,
     return facts
 
 
+#: The most route points a static planner may lay over one sector: (sector side /
+#: resolution)^2 at most this (a 100 m sector: resolution >= 0.2 m). Finer routes would
+#: take minutes to build and far more actions than any mission allows.
+MAX_ROUTE_POINTS = 250_000
+
+
 def _options(brief: MissionBrief, resolution_m: float | None,
              beacon_range_m: float | None) -> tuple[float, float]:
     res = brief.sensor_range_m if resolution_m is None else resolution_m
     _check_resolution(res)
+    minx, miny, maxx, maxy = shapely.Polygon(brief.sector).bounds
+    side = max(maxx - minx, maxy - miny)
+    if (side / res) ** 2 > MAX_ROUTE_POINTS:
+        raise ConfigError(
+            f"resolution_m={res:g} over a {side:.4g} m sector gives about "
+            f"{(side / res) ** 2:.2g} route points (at most {MAX_ROUTE_POINTS}); use "
+            f"resolution_m >= {side / math.sqrt(MAX_ROUTE_POINTS):.3g}")
     rng_m = brief.sensor_range_m if beacon_range_m is None else beacon_range_m
     if not 0 < rng_m:
         raise ConfigError(f"beacon_range_m={beacon_range_m} must be > 0 m")
@@ -533,14 +547,14 @@ class _StaticPlanner:
     beacons: str = "vertices"
     beacon_range_m: float | None = None
 
+    limits: ClassVar[dict[str, Limit]] = {
+        "resolution_m": Interval(0, 1e7, closed="right", unit="m"),
+        "beacons": OneOf(BEACON_MODES),
+        "beacon_range_m": Interval(0, 1e7, closed="right", unit="m"),
+    }
+
     def __post_init__(self) -> None:
-        if self.beacons not in BEACON_MODES:
-            raise ConfigError(f"beacons={self.beacons!r} is unknown; use one of "
-                              f"{BEACON_MODES}")
-        if self.resolution_m is not None:
-            _check_resolution(self.resolution_m)
-        if self.beacon_range_m is not None and not self.beacon_range_m > 0:
-            raise ConfigError(f"beacon_range_m={self.beacon_range_m} must be > 0 m")
+        check_fields(self, owner=f"planner {self.name!r}")
 
     def route(self, brief: MissionBrief, resolution_m: float) -> np.ndarray:
         """The route over the brief's sector, m."""
