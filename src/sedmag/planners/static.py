@@ -519,7 +519,7 @@ def _options(brief: MissionBrief, resolution_m: float | None,
     side = max(maxx - minx, maxy - miny)
     if (side / res) ** 2 > MAX_ROUTE_POINTS:
         raise ConfigError(
-            f"resolution_m={res:g} over a {side:.4g} m sector gives about "
+            f"planner option resolution_m={res:g} over a {side:.4g} m sector gives about "
             f"{(side / res) ** 2:.2g} route points (at most {MAX_ROUTE_POINTS}); use "
             f"resolution_m >= {side / math.sqrt(MAX_ROUTE_POINTS):.3g}")
     rng_m = brief.sensor_range_m if beacon_range_m is None else beacon_range_m
