@@ -137,8 +137,12 @@ def run_sweep(tasks: Sequence[SweepTask], *, workers: int = 2,
         else:
             pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
             try:
-                for row in pool.map(run_task, tasks, chunksize=1):
-                    rows.append(row)
+                # submit + result rather than map: map's generator cancels its futures on
+                # an exception, which races the executor's own cleanup once the workers
+                # are terminated (InvalidStateError printed from its thread, Python 3.11)
+                futures = [pool.submit(run_task, task) for task in tasks]
+                for future in futures:
+                    rows.append(future.result())
                     bar.update()
             except BaseException:
                 _stop_pool(pool)
@@ -156,18 +160,20 @@ def _ignore_sigint() -> None:
 
 
 def _stop_pool(pool: ProcessPoolExecutor) -> None:
-    """Stop ``pool`` at once: cancel queued tasks and terminate running workers.
+    """Stop ``pool`` at once: terminate its workers (queued tasks then fail, not run).
 
     ``shutdown(wait=True)`` would wait for every running mission to finish (minutes);
     Python < 3.14 has no public way to terminate the workers, so this reaches for the
     executor's ``_processes`` table (documented fallback: nothing to terminate)."""
-    processes = list(getattr(pool, "_processes", {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
+    processes = list((getattr(pool, "_processes", None) or {}).values())
     for proc in processes:
         if proc.is_alive():
             proc.terminate()
     for proc in processes:
         proc.join(timeout=5)
+    # with its workers gone the executor's manager thread sees a broken pool and ends,
+    # so this returns at once (and the interpreter's exit hook has nothing left to do)
+    pool.shutdown(wait=True)
 
 
 def _mean_ci(values: list[float]) -> tuple[float, float]:

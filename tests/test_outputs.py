@@ -1,0 +1,332 @@
+"""Outputs are all-or-nothing across crashes (SIGKILL included), Ctrl-C stops cleanly,
+and the exact visiting-order search does not depend on the machine's load."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sedmag.ordering
+from contract import run_in_process
+from sedmag import Scenario, get_planner, run_mission
+from sedmag.errors import OutputError
+from sedmag.ordering import exact_dft_order
+from sedmag.outputs import (
+    STAGING_PREFIX,
+    Output,
+    _new_lock,
+    check_outputs,
+    commit_files,
+    recover_stale,
+)
+
+SRC = str(Path(__file__).resolve().parents[1] / "src")
+
+
+def hidden(directory: Path) -> list[str]:
+    return [p.name for p in directory.iterdir() if p.name.startswith(".")]
+
+
+def old_files(directory: Path) -> list[Path]:
+    paths = [directory / n for n in ("m.json", "t.csv", "p.png")]
+    for p in paths:
+        p.write_text("old")
+    return paths
+
+
+def crash_child(directory: Path, patch: str) -> int:
+    """Run commit_files over three files in a child that SIGKILLs itself as ``patch``
+    says; its exit status (negative: killed by that signal)."""
+    head = textwrap.dedent(f"""
+        import os, signal, sys
+        sys.path.insert(0, {SRC!r})
+        import sedmag.outputs as out
+        calls = [0]
+    """)
+    tail = textwrap.dedent(f"""
+        d = {str(directory)!r}
+        out.commit_files([(d + "/m.json", "new"), (d + "/t.csv", "new"),
+                          (d + "/p.png", b"new")])
+    """)
+    code = head + patch + tail
+    return subprocess.run([sys.executable, "-c", code], timeout=60).returncode
+
+
+KILL_ON_SECOND_WRITE = """
+real_write = out._write
+def _write(path, content, mode):
+    calls[0] += 1
+    if calls[0] == 2:
+        os.kill(os.getpid(), signal.SIGKILL)
+    real_write(path, content, mode)
+out._write = _write
+"""
+
+KILL_BETWEEN_RENAMES = """
+real_replace = os.replace
+def replace(a, b):
+    real_replace(a, b)
+    if not str(b).endswith(("lock", "MANIFEST.json")):
+        calls[0] += 1
+        if calls[0] == 1:
+            os.kill(os.getpid(), signal.SIGKILL)
+out.os.replace = replace
+"""
+
+
+def test_commit_writes_every_file_and_leaves_nothing_hidden(tmp_path):
+    commit_files([(tmp_path / "a.json", "A"), (tmp_path / "b.png", b"B")])
+    assert (tmp_path / "a.json").read_text() == "A"
+    assert (tmp_path / "b.png").read_bytes() == b"B"
+    assert hidden(tmp_path) == []
+
+
+def test_sigkill_before_the_manifest_changes_no_target(tmp_path):
+    paths = old_files(tmp_path)
+    assert crash_child(tmp_path, KILL_ON_SECOND_WRITE) == -signal.SIGKILL
+    assert [p.read_text() for p in paths] == ["old"] * 3
+    assert len([n for n in hidden(tmp_path) if n.startswith(STAGING_PREFIX)]) == 1
+    notes = recover_stale([tmp_path])
+    assert notes and "removed an incomplete staging directory" in notes[0]
+    assert [p.read_text() for p in paths] == ["old"] * 3
+    assert hidden(tmp_path) == []
+
+
+def test_sigkill_between_renames_is_rolled_forward_by_the_next_run(tmp_path):
+    paths = old_files(tmp_path)
+    assert crash_child(tmp_path, KILL_BETWEEN_RENAMES) == -signal.SIGKILL
+    assert sorted(p.read_text() for p in paths) == ["new", "old", "old"]  # mid-commit
+    # the next command that writes here finishes the interrupted set first
+    code, _, stderr = run_in_process(["run", "--quiet", "--sensors", "10", "--region-size",
+                                      "20", "--json", "other.json"], tmp_path)
+    assert code == 0, stderr
+    assert "sedmag: note: finished an interrupted write of 3 files" in stderr
+    assert [p.read_bytes() for p in paths] == [b"new"] * 3
+    assert hidden(tmp_path) == []
+
+
+def test_staging_spread_over_two_directories_recovers_from_either(tmp_path):
+    one, two = tmp_path / "one", tmp_path / "two"
+    one.mkdir()
+    two.mkdir()
+    code = textwrap.dedent(f"""
+        import os, signal, sys
+        sys.path.insert(0, {SRC!r})
+        import sedmag.outputs as out
+        real_replace = os.replace
+        def replace(a, b):
+            real_replace(a, b)
+            if str(b).endswith("MANIFEST.json"):
+                os.kill(os.getpid(), signal.SIGKILL)
+        out.os.replace = replace
+        out.commit_files([({str(one)!r} + "/a", "A"), ({str(two)!r} + "/b", "B")])
+    """)
+    assert subprocess.run([sys.executable, "-c", code], timeout=60).returncode < 0
+    assert not (one / "a").exists() and not (two / "b").exists()
+    recover_stale([two])  # the secondary finds the primary's manifest
+    assert (one / "a").read_text() == "A" and (two / "b").read_text() == "B"
+    assert hidden(one) == [] and hidden(two) == []
+
+
+def test_a_live_writers_staging_directory_is_left_alone(tmp_path):
+    stage = tmp_path / f"{STAGING_PREFIX}live"
+    stage.mkdir()
+    held = _new_lock(stage)
+    assert recover_stale([tmp_path]) == []
+    assert stage.exists()
+    held.close()  # the writer is gone
+    assert recover_stale([tmp_path])
+    assert not stage.exists()
+
+
+def test_failed_write_changes_nothing_and_cleans_up(tmp_path, monkeypatch):
+    import sedmag.outputs as out
+
+    paths = old_files(tmp_path)
+    real = out._write
+    calls = []
+
+    def failing(path, content, mode):
+        calls.append(path)
+        if len(calls) == 2:
+            raise OSError(28, "No space left on device")
+        real(path, content, mode)
+
+    monkeypatch.setattr(out, "_write", failing)
+    with pytest.raises(OutputError, match="cannot write .*t.csv: No space left"):
+        commit_files([(paths[0], "new"), (paths[1], "new"), (paths[2], "new")])
+    assert [p.read_text() for p in paths] == ["old"] * 3
+    assert hidden(tmp_path) == []
+
+
+def test_interrupt_after_the_commit_point_still_finishes_the_set(tmp_path, monkeypatch):
+    import sedmag.outputs as out
+
+    paths = old_files(tmp_path)
+    real = os.replace
+    calls = []
+
+    def interrupted(a, b):
+        real(a, b)
+        if not str(b).endswith(("lock", "MANIFEST.json")):
+            calls.append(b)
+            if len(calls) == 1:
+                raise KeyboardInterrupt
+
+    monkeypatch.setattr(out.os, "replace", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        commit_files([(p, "new") for p in paths])
+    monkeypatch.undo()
+    assert [p.read_text() for p in paths] == ["new"] * 3
+    assert hidden(tmp_path) == []
+
+
+def test_check_outputs_refuses_same_file_through_another_name(tmp_path):
+    (tmp_path / "sub").mkdir()
+    a = Output("--json", tmp_path / "m.json", lambda: "")
+    b = Output("--trace", tmp_path / "sub" / ".." / "m.json", lambda: "")
+    with pytest.raises(OutputError, match="--json and --trace name the same file"):
+        check_outputs([a, b])
+    (tmp_path / "m.json").write_text("x")
+    os.symlink(tmp_path / "m.json", tmp_path / "link.csv")
+    c = Output("--trace", tmp_path / "link.csv", lambda: "")
+    with pytest.raises(OutputError, match="same file"):
+        check_outputs([a, c])
+
+
+def test_failed_mission_leaves_no_file_and_no_staging(tmp_path):
+    code, _, stderr = run_in_process(["run", "--quiet", "--drones", "2", "--sensors", "10",
+                                      "--region-size", "20", "--json", "m.json", "--trace",
+                                      "t.csv", "--plot", "p.png"], tmp_path)
+    assert code == 1 and "single drone" in stderr
+    assert os.listdir(tmp_path) == []
+
+
+# --- Ctrl-C ---------------------------------------------------------------------------
+
+
+def _start(args: list[str], cwd: Path) -> subprocess.Popen[str]:
+    return subprocess.Popen([sys.executable, "-m", "sedmag", *args], cwd=cwd, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+
+
+def _wait_busy(proc: subprocess.Popen[str], cpu_s: float = 1.5) -> None:
+    """Wait until the child has used ``cpu_s`` of CPU (imports done, mission running)."""
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        fields = Path(f"/proc/{proc.pid}/stat").read_text().rsplit(")", 1)[1].split()
+        if (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK") >= cpu_s:
+            return
+        time.sleep(0.1)
+    raise AssertionError("the child never got busy")
+
+
+def _children(pid: int) -> list[int]:
+    path = Path(f"/proc/{pid}/task/{pid}/children")
+    return [int(c) for c in path.read_text().split()] if path.exists() else []
+
+
+def _gone(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except FileNotFoundError:
+        return True
+    return state == "Z"
+
+
+BIG_RUN = ["run", "--quiet", "--sensors", "6000", "--region-size", "500", "--json", "m.json",
+           "--trace", "t.csv"]
+
+
+def test_sigint_stops_a_mission_with_one_line_and_no_file(tmp_path):
+    proc = _start(BIG_RUN, tmp_path)
+    _wait_busy(proc)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=30)
+    assert proc.returncode == 130
+    assert stderr == "sedmag: aborted\n"
+    assert os.listdir(tmp_path) == []
+
+
+def test_second_sigint_exits_at_once(tmp_path):
+    proc = _start(BIG_RUN, tmp_path)
+    _wait_busy(proc)
+    proc.send_signal(signal.SIGINT)
+    proc.send_signal(signal.SIGINT)
+    proc.communicate(timeout=30)
+    assert proc.returncode == 130
+    assert os.listdir(tmp_path) == []
+
+
+def test_sigint_stops_a_sweep_and_its_workers(tmp_path):
+    proc = _start(["sweep", "--quiet", "--sensors", "2000", "--seeds", "4", "--workers", "2",
+                   "--rows", "r.jsonl"], tmp_path)
+    deadline = time.monotonic() + 60
+    while len(_children(proc.pid)) < 2 and time.monotonic() < deadline:
+        time.sleep(0.1)
+    workers = _children(proc.pid)
+    assert workers, "the sweep started no workers"
+    time.sleep(1.0)
+    start = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=30)
+    assert time.monotonic() - start < 15
+    assert proc.returncode == 130
+    assert stderr == "sedmag: aborted\n"
+    time.sleep(0.5)
+    assert all(_gone(w) for w in workers)
+    assert os.listdir(tmp_path) == []
+
+
+# --- the exact search: budgeted by expansions, not by the clock --------------------------
+
+
+def _graph(n: int = 40, size: float = 40.0):
+    from sedmag import build_deployment
+    from sedmag.simulator import World
+
+    sc = Scenario(sensors=n, region=((0, 0), (size, 0), (size, size), (0, size)))
+    seqs = np.random.SeedSequence(0).spawn(3)
+    world = World(build_deployment(sc, np.random.default_rng(seqs[0])), sc,
+                  np.random.default_rng(seqs[1]))
+    return world.hello().links
+
+
+def test_exact_search_is_the_same_on_a_slow_machine(monkeypatch):
+    g = _graph()
+    fast = exact_dft_order(g, 0, max_expansions=3000)
+    clock = [0.0]
+
+    def slow() -> float:  # every reading of the clock is an hour later
+        clock[0] += 3600.0
+        return clock[0]
+
+    monkeypatch.setattr(sedmag.ordering.time, "monotonic", slow)
+    slowed = exact_dft_order(g, 0, max_expansions=3000)
+    assert fast.stopped_by == slowed.stopped_by == "expansions"
+    assert fast.expanded == slowed.expanded == 3000
+    assert np.array_equal(fast.order, slowed.order)
+    timed = exact_dft_order(g, 0, max_expansions=3000, time_limit_s=10.0)
+    assert timed.stopped_by == "time" and timed.expanded < 3000
+
+
+def test_planner_reports_whether_the_exact_order_is_reproducible():
+    sc = Scenario(sensors=25, region=((0, 0), (30, 0), (30, 30), (0, 30)))
+    a, b = (run_mission(sc, get_planner("sedmag", order_method="exact-dft",
+                                        exact_max_expansions=500), seed=4) for _ in range(2))
+    assert a.planner_info["reproducible"] is True
+    assert a.planner_info["order_expansions"] <= 500
+    assert json.dumps(a.planner_info) == json.dumps(b.planner_info)
+    assert a.path_length_m == b.path_length_m
+    timed = run_mission(sc, get_planner("ssedmag", order_method="exact-dft",
+                                        exact_time_limit_s=5.0), seed=4)
+    assert timed.planner_info["reproducible"] is False
