@@ -288,3 +288,44 @@ def test_interval_ends_and_descriptions():
     assert Interval(1, 1000).describe() == "in [1, 1000]"
     assert Interval(0, 100, closed="right").describe() == "in (0, 100]"
     assert OneOf(("a", "b")).describe() == "one of 'a', 'b'"
+
+
+# --- the contract's other exits ----------------------------------------------------------
+
+
+def test_a_bug_is_one_line_with_status_70(tmp_path, monkeypatch):
+    import sedmag.simulator
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("boom\nsecond line")
+
+    monkeypatch.setattr(sedmag.simulator, "run_mission", broken)
+    code, _, stderr = run_in_process(["run", "--json", "m.json"], tmp_path)
+    assert code == 70
+    assert stderr.splitlines() == ["sedmag: error: internal error: RuntimeError: boom second "
+                                   "line (please report it; SEDMAG_TRACEBACK=1 shows the "
+                                   "traceback)"]
+    assert os.listdir(tmp_path) == []
+    monkeypatch.setenv("SEDMAG_TRACEBACK", "1")
+    with pytest.raises(RuntimeError):
+        run_in_process(["run"], tmp_path)
+
+
+def test_warnings_of_a_successful_run_are_one_line_each(tmp_path, monkeypatch):
+    import warnings
+
+    import sedmag.simulator
+
+    real = sedmag.simulator.run_mission
+
+    def warns(*args, **kwargs):
+        for _ in range(3):
+            warnings.warn("overflow\nin exp", RuntimeWarning, stacklevel=1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(sedmag.simulator, "run_mission", warns)
+    code, _, stderr = run_in_process(["run", "--quiet", *SMALL], tmp_path)
+    assert code == 0
+    assert stderr.splitlines() == ["sedmag: warning: overflow in exp"]
+    code, _, stderr = run_in_process(["run", "--quiet", "--drones", "2", *SMALL], tmp_path)
+    assert code == 1 and len(stderr.splitlines()) == 1  # on failure: the error alone

@@ -214,9 +214,25 @@ def test_failed_mission_leaves_no_file_and_no_staging(tmp_path):
 # --- Ctrl-C ---------------------------------------------------------------------------
 
 
-def _start(args: list[str], cwd: Path) -> subprocess.Popen[str]:
-    return subprocess.Popen([sys.executable, "-m", "sedmag", *args], cwd=cwd, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+@pytest.fixture
+def start():
+    """Start ``python -m sedmag ARGS`` children; whatever is left is killed at the end
+    (with any worker processes), so a failing test leaves nothing running."""
+    started: list[subprocess.Popen[str]] = []
+
+    def _start(args: list[str], cwd: Path) -> subprocess.Popen[str]:
+        proc = subprocess.Popen([sys.executable, "-m", "sedmag", *args], cwd=cwd, text=True,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        started.append(proc)
+        return proc
+
+    yield _start
+    for proc in started:
+        if proc.poll() is None:
+            for child in _children(proc.pid):
+                os.kill(child, signal.SIGKILL)
+            proc.kill()
+            proc.communicate()
 
 
 def _wait_busy(proc: subprocess.Popen[str], cpu_s: float = 1.5) -> None:
@@ -247,8 +263,8 @@ BIG_RUN = ["run", "--quiet", "--sensors", "6000", "--region-size", "500", "--jso
            "--trace", "t.csv"]
 
 
-def test_sigint_stops_a_mission_with_one_line_and_no_file(tmp_path):
-    proc = _start(BIG_RUN, tmp_path)
+def test_sigint_stops_a_mission_with_one_line_and_no_file(tmp_path, start):
+    proc = start(BIG_RUN, tmp_path)
     _wait_busy(proc)
     proc.send_signal(signal.SIGINT)
     _, stderr = proc.communicate(timeout=30)
@@ -257,8 +273,8 @@ def test_sigint_stops_a_mission_with_one_line_and_no_file(tmp_path):
     assert os.listdir(tmp_path) == []
 
 
-def test_second_sigint_exits_at_once(tmp_path):
-    proc = _start(BIG_RUN, tmp_path)
+def test_second_sigint_exits_at_once(tmp_path, start):
+    proc = start(BIG_RUN, tmp_path)
     _wait_busy(proc)
     proc.send_signal(signal.SIGINT)
     proc.send_signal(signal.SIGINT)
@@ -267,8 +283,8 @@ def test_second_sigint_exits_at_once(tmp_path):
     assert os.listdir(tmp_path) == []
 
 
-def test_sigint_stops_a_sweep_and_its_workers(tmp_path):
-    proc = _start(["sweep", "--quiet", "--sensors", "2000", "--seeds", "4", "--workers", "2",
+def test_sigint_stops_a_sweep_and_its_workers(tmp_path, start):
+    proc = start(["sweep", "--quiet", "--sensors", "2000", "--seeds", "4", "--workers", "2",
                    "--rows", "r.jsonl"], tmp_path)
     deadline = time.monotonic() + 60
     while len(_children(proc.pid)) < 2 and time.monotonic() < deadline:
