@@ -85,6 +85,10 @@ RUN_CASES = [
     ("min_beacons_huge", {}, ["--min-beacons", "100000", *SMALL], "min_beacons="),
     ("drones_huge", {}, ["--drones", "1000000", *SMALL], "drones="),
     ("sensors_huge", {}, ["--sensors", "10000000"], "sensors=10000000"),
+    ("dense_field_exhausts_memory", {}, ["--sensors", "20000", "--region-size", "100"],
+     "neighbour links (mean degree"),
+    ("deployment_is_a_device", {}, ["--deployment", "/dev/zero"], "not a regular file"),
+    ("deployment_is_a_directory", {}, ["--deployment", "."], "--deployment"),
 ]
 
 
@@ -203,6 +207,32 @@ def test_sub_configurations_refuse_wrong_values(factory, kwargs, message):
     with pytest.raises(ConfigError) as info:
         factory(**kwargs)
     assert message in str(info.value)
+
+
+def test_region_may_be_a_numpy_array():
+    square = np.array([[0.0, 0.0], [20.0, 0.0], [20.0, 20.0], [0.0, 20.0]])
+    assert Scenario(sensors=5, region=square).region == ((0.0, 0.0), (20.0, 0.0),
+                                                         (20.0, 20.0), (0.0, 20.0))
+
+
+def test_oversized_deployment_file_is_refused_unread(tmp_path, monkeypatch):
+    import sedmag.deployment as dep
+
+    f = tmp_path / "d.txt"
+    f.write_text("1 0 0\n2 1 1\n")
+    monkeypatch.setattr(dep, "MAX_FILE_BYTES", 10)
+    with pytest.raises(DeploymentError, match="at most 10"):
+        dep.load_deployment(f, 12.59)
+
+
+def test_deployment_file_with_too_many_links_is_refused(tmp_path, monkeypatch):
+    import sedmag.deployment as dep
+
+    f = tmp_path / "d.txt"
+    f.write_text("".join(f"{i} {i % 3} {i // 3}\n" for i in range(9)))
+    monkeypatch.setattr(dep, "MAX_LINKS", 10)
+    with pytest.raises(DeploymentError, match="36 neighbour links"):
+        dep.load_deployment(f, 12.59)
 
 
 def test_type_errors_are_also_type_errors():

@@ -40,8 +40,9 @@ FIGURE_SUFFIXES = (".png",)
 
 
 def _check_writable(path: str | None, option: str) -> None:
+    """Refuse one output path that cannot be written (a usage error, exit status 2)."""
     if path is not None:
-        check_outputs([Output(option, path, lambda: b"")])
+        _prepare_outputs([Output(option, path, lambda: b"")], {})
 
 
 def _prepare_outputs(outputs: list[Output], inputs: dict[str, str | None]) -> None:
@@ -179,7 +180,8 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
     from sedmag.simulator import run_mission
 
     if deployment is not None and not Path(deployment).is_file():
-        raise click.UsageError(f"--deployment {deployment}: no such file")
+        raise click.UsageError(f"--deployment {deployment}: " + (
+            "not a regular file" if Path(deployment).exists() else "no such file"))
     _refuse_conflicts(deployment, density)
     region = None if region_text is None else _parse_region(region_text)
     if region_size is not None:

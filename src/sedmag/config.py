@@ -18,7 +18,8 @@ from sedmag.errors import ConfigError, ConfigTypeError
 from sedmag.validation import Interval, Limit, OneOf, check_fields
 
 __all__ = ["RadioConfig", "DroneConfig", "LocalizationConfig", "Scenario", "DEFAULT_REGION",
-           "MAX_SENSORS", "MAX_COORDINATE_M", "MAX_SIGMA_DB", "LAYOUTS", "polygon_area"]
+           "MAX_SENSORS", "MAX_LINKS", "MAX_COORDINATE_M", "MAX_SIGMA_DB", "LAYOUTS",
+           "polygon_area", "expected_links"]
 
 #: The paper's monitoring area: 100 m x 100 m, as polygon vertices (m).
 DEFAULT_REGION: tuple[tuple[float, float], ...] = ((0.0, 0.0), (100.0, 0.0), (100.0, 100.0),
@@ -29,6 +30,12 @@ DEFAULT_REGION: tuple[tuple[float, float], ...] = ((0.0, 0.0), (100.0, 0.0), (10
 #: paths are measured up to 1e5 sensors (docs/algorithms.md); beyond that memory, not
 #: an algorithm, is the limit, so more is refused instead of attempted.
 MAX_SENSORS = 100_000
+
+#: The most sensor-to-sensor links a field may have (both the neighbour tables and the
+#: radio's state grow with them): 100,000 sensors at a mean degree of 100, about 0.5 GB.
+#: A dense field (``--sensors 20000 --region-size 100``, mean degree ~1000) is refused
+#: before it is drawn instead of exhausting memory.
+MAX_LINKS = 5_000_000
 
 #: The largest |coordinate| of a region vertex or sensor, m (10,000 km: any planar frame
 #: on Earth). Larger values are refused so that areas and distances stay finite.
@@ -59,8 +66,17 @@ def polygon_area(points: Sequence[tuple[float, float]]) -> float:
     return abs(total) / 2.0
 
 
+def expected_links(n: int, area_m2: float, range_m: float) -> float:
+    """Expected links of ``n`` uniform sensors in ``area_m2`` at range ``range_m``: each of
+    the ``n (n - 1) / 2`` pairs is a link with probability ``pi r^2 / area`` (at most 1;
+    an over-estimate near the edges)."""
+    return n * (n - 1) / 2 * min(1.0, math.pi * range_m * range_m / area_m2)
+
+
 def _region_tuple(region: object) -> tuple[tuple[float, float], ...]:
     """``region`` as a tuple of finite (x, y) pairs within MAX_COORDINATE_M, or an error."""
+    if hasattr(region, "tolist") and not isinstance(region, (str, bytes)):
+        region = region.tolist()  # a numpy array of vertices
     if isinstance(region, (str, bytes)) or not isinstance(region, Sequence):
         raise ConfigTypeError(f"region={region!r}: must be a sequence of (x, y) vertices, m")
     out = []
@@ -249,12 +265,20 @@ class Scenario:
             if not isinstance(getattr(self, name), kind):
                 raise ConfigTypeError(f"{name}={getattr(self, name)!r}: must be a "
                                       f"sedmag.{kind.__name__}")
-        if self.density_per_m2 is not None and self.deployment_file is None:
+        if self.deployment_file is None:
             area = polygon_area(self.region or DEFAULT_REGION)
-            count = self.density_per_m2 * area
-            _require(count <= MAX_SENSORS,
-                     f"density_per_m2={self.density_per_m2:g} over {area:g} m^2 gives "
-                     f"{count:.3g} sensors; at most {MAX_SENSORS} are supported")
+            count = float(self.sensors)
+            if self.density_per_m2 is not None:
+                count = self.density_per_m2 * area
+                _require(count <= MAX_SENSORS,
+                         f"density_per_m2={self.density_per_m2:g} over {area:g} m^2 gives "
+                         f"{count:.3g} sensors; at most {MAX_SENSORS} are supported")
+            links = expected_links(round(count), area, self.radio.sensor_range_m) \
+                if area > 0 else 0.0
+            _require(links <= MAX_LINKS,
+                     f"{round(count)} sensors in {area:g} m^2 would have about {links:.3g} "
+                     f"neighbour links (mean degree {2 * links / max(count, 1):.0f}); at "
+                     f"most {MAX_LINKS} are supported: use fewer sensors or a larger region")
         h, r = self.drone.altitude_m, self.radio.sensor_range_m
         _require(h < r, f"altitude_m={h:g} is at or above the sensor range ({r:.2f} m with "
                         f"these radio settings): a beacon sent at the sensors' power reaches "

@@ -45,7 +45,7 @@ from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from sedmag.config import MAX_COORDINATE_M, MAX_SENSORS
+from sedmag.config import MAX_COORDINATE_M, MAX_LINKS, MAX_SENSORS
 from sedmag.errors import DeploymentError
 
 __all__ = [
@@ -64,6 +64,9 @@ __all__ = [
 #: Rounds of a rejection loop (uniform points in a polygon, cluster offsets) before it
 #: gives up; one or two rounds suffice for any polygon of positive area.
 MAX_REJECTION_ROUNDS = 1000
+
+#: The largest deployment file read, bytes (64 MiB).
+MAX_FILE_BYTES = 64 * 2**20
 
 #: The largest number of random candidates the grown layout may draw (about a minute).
 MAX_GROWTH_DRAWS = 20_000_000
@@ -253,6 +256,13 @@ def _read_text(path: Path) -> str:
     """The file's text: UTF-8, with or without a byte-order mark; anything else (UTF-16,
     binary) is refused with a message that says what the file seems to be."""
     try:
+        if not path.is_file():
+            raise DeploymentError(f"cannot read deployment file {path}: " + (
+                "not a regular file" if path.exists() else "no such file"))
+        if path.stat().st_size > MAX_FILE_BYTES:
+            raise DeploymentError(f"deployment file {path}: {path.stat().st_size} bytes; at "
+                                  f"most {MAX_FILE_BYTES} ({MAX_SENSORS} sensors with room "
+                                  f"for comments)")
         data = path.read_bytes()
     except OSError as exc:
         raise DeploymentError(f"cannot read deployment file {path}: {exc.strerror}") from None
@@ -329,6 +339,10 @@ def load_deployment(path: str | Path, range_m: float, *,
     outside = ~shapely.contains_xy(region, positions[:, 0], positions[:, 1])
     if outside.any():
         raise DeploymentError(f"{path}: {int(outside.sum())} sensors lie outside the region")
+    pairs = int(cKDTree(positions).count_neighbors(cKDTree(positions), range_m) - len(ids))
+    if pairs // 2 > MAX_LINKS:
+        raise DeploymentError(f"{path}: the sensors have {pairs // 2} neighbour links at range "
+                              f"{range_m:.2f} m; at most {MAX_LINKS} are supported")
     graph = unit_disk_graph(positions, range_m)
     if not is_connected(graph):
         count, _ = connected_components(graph, directed=False)

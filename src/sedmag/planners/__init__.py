@@ -25,6 +25,7 @@ from sedmag.planners.static import (
     ZcurvePlanner,
 )
 from sedmag.protocol import Planner
+from sedmag.validation import option_names
 
 __all__ = ["PLANNERS", "get_planner", "planner_names", "planner_options"]
 
@@ -54,9 +55,9 @@ def planner_options(name: str) -> list[str]:
     registry identity and is not an option.
     """
     factory = _factory(name)
-    if not dataclasses.is_dataclass(factory):
+    if not dataclasses.is_dataclass(factory) or not isinstance(factory, type):
         return []
-    return sorted(f.name for f in dataclasses.fields(factory) if f.init and f.name != "name")
+    return option_names(factory, exclude=("name",))
 
 
 def _factory(name: str) -> Callable[..., Planner]:
