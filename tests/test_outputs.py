@@ -273,6 +273,16 @@ def test_sigint_stops_a_mission_with_one_line_and_no_file(tmp_path, start):
     assert os.listdir(tmp_path) == []
 
 
+def test_sigterm_stops_cleanly_too(tmp_path, start):
+    proc = start(BIG_RUN, tmp_path)
+    _wait_busy(proc)
+    proc.send_signal(signal.SIGTERM)
+    _, stderr = proc.communicate(timeout=30)
+    assert proc.returncode == 128 + signal.SIGTERM
+    assert stderr == "sedmag: aborted\n"
+    assert os.listdir(tmp_path) == []
+
+
 def test_second_sigint_exits_at_once(tmp_path, start):
     proc = start(BIG_RUN, tmp_path)
     _wait_busy(proc)

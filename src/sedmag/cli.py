@@ -5,9 +5,9 @@ file, impossible scenario, unwritable output) ends with exactly one line on stde
 ``sedmag: error: ...`` naming the input at fault, and exit status 1 (2 for a malformed
 command line); no traceback, and no output file (outputs are all-or-nothing, even across
 a crash: :mod:`sedmag.outputs`). Ctrl-C prints ``sedmag: aborted`` and exits 130; a
-second Ctrl-C exits at once. A bug (an exception that is not a user mistake) also ends
-in one line, ``sedmag: error: internal error: ...``, exit 70; set ``SEDMAG_TRACEBACK=1``
-to see its traceback.
+second Ctrl-C exits at once (SIGTERM likewise, status 143). A bug (an exception that is
+not a user mistake) also ends in one line, ``sedmag: error: internal error: ...``, exit
+70; set ``SEDMAG_TRACEBACK=1`` to see its traceback.
 """
 
 from __future__ import annotations
@@ -321,32 +321,43 @@ def _render_sweep(summary: list[dict[str, Any]], planners: list[str]) -> bytes:
 
 
 class Interrupted(BaseException):
-    """Raised by the first Ctrl-C (SIGINT). Not a ``KeyboardInterrupt``, so that click
-    does not print its own blank line; cleanup code (``finally``, staging removal, the
-    sweep's worker shutdown) runs as for any exception."""
+    """Raised by the first Ctrl-C (SIGINT) or SIGTERM. Not a ``KeyboardInterrupt``, so
+    that click does not print its own blank line; cleanup code (``finally``, staging
+    removal, the sweep's worker shutdown) runs as for any exception."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+#: Signals that stop a command cleanly (the exit status is 128 + the signal's number).
+_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 @contextmanager
 def _sigint_policy() -> Iterator[None]:
-    """First SIGINT: raise :class:`Interrupted` (clean stop). Second: exit at once (130),
-    whatever the first one's cleanup is doing. The previous handler is restored."""
+    """First SIGINT or SIGTERM: raise :class:`Interrupted` (clean stop). A second one:
+    exit at once (128 + its number), whatever the first one's cleanup is doing. The
+    previous handlers are restored."""
 
     def exit_now(signum: int, frame: FrameType | None) -> None:
-        os._exit(130)
+        os._exit(128 + signum)
 
     def stop(signum: int, frame: FrameType | None) -> None:
-        signal.signal(signal.SIGINT, exit_now)
-        raise Interrupted
+        for sig in _STOP_SIGNALS:
+            signal.signal(sig, exit_now)
+        raise Interrupted(signum)
 
     try:
-        previous: Any = signal.signal(signal.SIGINT, stop)
+        previous: list[Any] = [signal.signal(sig, stop) for sig in _STOP_SIGNALS]
     except ValueError:  # not the main thread: leave signals alone
         yield
         return
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        for sig, handler in zip(_STOP_SIGNALS, previous, strict=True):
+            signal.signal(sig, handler)
 
 
 def _fail(message: str, code: int) -> None:
@@ -361,7 +372,10 @@ def main(argv: list[str] | None = None) -> None:
         with _sigint_policy(), warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("default")
             cli.main(args=argv, prog_name="sedmag", standalone_mode=False)
-    except (Interrupted, KeyboardInterrupt, click.exceptions.Abort):
+    except Interrupted as stop:
+        click.echo("sedmag: aborted", err=True)
+        sys.exit(128 + stop.signum)
+    except (KeyboardInterrupt, click.exceptions.Abort):
         click.echo("sedmag: aborted", err=True)
         sys.exit(130)
     except click.ClickException as exc:

@@ -155,8 +155,10 @@ def run_sweep(tasks: Sequence[SweepTask], *, workers: int = 2,
 
 def _ignore_sigint() -> None:
     """Worker initializer: Ctrl-C goes to the whole process group, but only the parent
-    handles it (it stops the workers), so workers print no tracebacks of their own."""
+    handles it (it stops the workers), so workers print no tracebacks of their own; and
+    SIGTERM (how the parent stops them) kills a worker, whatever handler it inherited."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def _stop_pool(pool: ProcessPoolExecutor) -> None:
