@@ -138,6 +138,7 @@ SWEEP_CASES = [
     ("zero_workers", ["--workers", "0"], "--workers 0"),
     ("rows_and_figure_same_file", ["--rows", "X.png", "--figure", "X.png"],
      "--rows and --figure name the same file"),
+    ("rows_and_figure_same_name_as_issue", ["--rows", "X", "--figure", "X"], "--figure X"),
     ("figure_not_png", ["--figure", "X.txt"], "must end in .png"),
     ("unknown_planner", ["--planner", "nope"], "unknown planner 'nope'"),
     ("sensors_huge", ["--sensors", "10000000"], "sensors=10000000"),
