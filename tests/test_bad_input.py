@@ -360,3 +360,10 @@ def test_warnings_of_a_successful_run_are_one_line_each(tmp_path, monkeypatch):
     assert stderr.splitlines() == ["sedmag: warning: overflow in exp"]
     code, _, stderr = run_in_process(["run", "--quiet", "--drones", "2", *SMALL], tmp_path)
     assert code == 1 and len(stderr.splitlines()) == 1  # on failure: the error alone
+
+
+def test_a_note_does_not_precede_an_error(tmp_path):
+    """Found by fuzzing: a capped worker count's note came before a later error."""
+    code, _, stderr = run_in_process(["sweep", "--quiet", "--workers", "100000", "--drones",
+                                      "0"], tmp_path)
+    assert_refused(code, stderr, set(), tmp_path, "drones=0")

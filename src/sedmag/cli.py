@@ -52,7 +52,16 @@ def _prepare_outputs(outputs: list[Output], inputs: dict[str, str | None]) -> No
     except OutputError as exc:  # a command-line mistake: exit status 2
         raise click.UsageError(str(exc)) from None
     for note in recover_stale({os.path.dirname(os.path.abspath(o.path)) for o in outputs}):
-        click.echo(f"sedmag: note: {note}", err=True)
+        _note(note)
+
+
+class Note(UserWarning):
+    """An informational line, ``sedmag: note: ...``; like warnings it is printed when the
+    command succeeds, so a failing command still prints its error line alone."""
+
+
+def _note(text: str) -> None:
+    warnings.warn(text, Note, stacklevel=2)
 
 
 def _parse_region(text: str) -> tuple[tuple[float, float], ...]:
@@ -269,7 +278,8 @@ def check_sweep_options(planners_: tuple[str, ...], sensor_counts: tuple[int, ..
 
     Planner names, sensor counts (through :class:`~sedmag.config.Scenario`'s limits),
     seeds, and the total size (:func:`~sedmag.experiments.check_sweep_size`); the worker
-    count is capped at the available cores, with a note on stderr when it is.
+    count is capped at the available cores, with a :class:`Note` (printed on success)
+    when it is.
     """
     from sedmag.experiments import check_sweep_size, worker_count
 
@@ -287,7 +297,7 @@ def check_sweep_options(planners_: tuple[str, ...], sensor_counts: tuple[int, ..
     check_sweep_size(total)
     count, note = worker_count(workers, total)
     if note:
-        click.echo(f"sedmag: note: {note}", err=True)
+        _note(note)
     return count
 
 
@@ -393,7 +403,8 @@ def main(argv: list[str] | None = None) -> None:
         _fail(f"internal error: {type(exc).__name__}: {exc} (please report it; "
               f"SEDMAG_TRACEBACK=1 shows the traceback)", 70)
     for w in _unique(caught):
-        click.echo(f"sedmag: warning: {' '.join(str(w.message).split())}", err=True)
+        kind = "note" if issubclass(w.category, Note) else "warning"
+        click.echo(f"sedmag: {kind}: {' '.join(str(w.message).split())}", err=True)
 
 
 def _unique(caught: list[warnings.WarningMessage]) -> list[warnings.WarningMessage]:
