@@ -231,3 +231,42 @@ def test_small_real_missions_succeed_or_are_refused_cleanly(opts):
             assert math.isfinite(metrics["path_length_m"])
             assert (cwd / "t.csv").read_text().startswith("drone,step,x,y,event,target")
             assert sorted(os.listdir(cwd)) == ["m.json", "t.csv"]
+
+
+# --- the Python API -------------------------------------------------------------------
+
+any_value = st.one_of(st.none(), st.booleans(), st.integers(-10**20, 10**20),
+                      st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=5),
+                      st.lists(st.integers(), max_size=3), st.just(((0, 0), (5, 0), (0, 5))))
+
+
+def _kwargs(names: list[str]):
+    return st.dictionaries(st.sampled_from(names), any_value, max_size=4)
+
+
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(data=st.data())
+def test_api_constructors_raise_only_the_packages_errors(data):
+    import dataclasses as dc
+
+    from sedmag import DroneConfig, LocalizationConfig, RadioConfig, Scenario, SedmagError
+
+    for cls in (Scenario, RadioConfig, DroneConfig, LocalizationConfig):
+        names = [f.name for f in dc.fields(cls)]
+        kwargs = data.draw(_kwargs(names), label=cls.__name__)
+        try:
+            cls(**kwargs)
+        except SedmagError as exc:
+            assert "\n" not in str(exc)
+
+
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(name=st.sampled_from(planner_names()), data=st.data())
+def test_planner_options_raise_only_the_packages_errors(name, data):
+    from sedmag import SedmagError, get_planner
+
+    kwargs = data.draw(_kwargs(planner_options(name) + ["name", "bogus"]))
+    try:
+        get_planner(name, **kwargs)
+    except SedmagError as exc:
+        assert "\n" not in str(exc)
