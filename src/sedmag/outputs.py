@@ -303,7 +303,11 @@ def _recover_one(stage: Path) -> str | None:
             except (OSError, ValueError):
                 manifest = None
             if manifest is not None:
-                _roll_forward(manifest)
+                try:
+                    _roll_forward(manifest)
+                except OSError as exc:  # e.g. a target's directory was removed since
+                    return (f"could not finish an interrupted write ({exc.strerror}: "
+                            f"{exc.filename}); its files are kept in {primary}")
                 return (f"finished an interrupted write of {len(manifest['files'])} files "
                         f"({', '.join(t for _, t in manifest['files'])})")
         shutil.rmtree(stage, ignore_errors=True)
