@@ -132,4 +132,4 @@ def test_candidate_range_covers_six_sigma_of_shadowing():
         6 * math.sqrt(3))
     assert candidate_range(12.0, RadioConfig(reception="disk")) == 12.0
     assert candidate_range(12.0, RadioConfig(sigma_db=0.0)) == 12.0
-    assert candidate_range(12.0, RadioConfig(sigma_db=1e9)) == math.inf
+    assert candidate_range(12.0, RadioConfig(sigma_db=20.0)) > 1e4  # reaches the whole field

@@ -30,7 +30,7 @@ from sedmag.bounds import position_crlb
 from sedmag.config import DEFAULT_REGION, DroneConfig, Scenario
 from sedmag.deployment import Deployment, generate_deployment, load_deployment, unit_disk_graph
 from sedmag.energy import leg_lengths, paper_energy_j, rotary_wing_energy_j
-from sedmag.errors import ConfigError, PlannerError
+from sedmag.errors import ConfigError, ConfigTypeError, PlannerError
 from sedmag.io.shipped import resolve_deployment
 from sedmag.localization import can_localize, pad_ragged, trilaterate
 from sedmag.protocol import (
@@ -54,6 +54,7 @@ from sedmag.protocol import (
 from sedmag.radio import candidate_range, hears, measure_distance, slant_to_ground
 from sedmag.regions import equal_area_sectors, make_region, vertices
 from sedmag.results import DroneStats, MissionResult, TraceRow, summarize_errors
+from sedmag.validation import check_planner_object, check_seed
 
 __all__ = ["World", "build_deployment", "run_mission"]
 
@@ -310,11 +311,16 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
 
     Raises
     ------
-    DeploymentError, ConfigError : for an unusable scenario.
+    DeploymentError, ConfigError : for an unusable scenario, or arguments of the wrong
+        type or value (``seed=None`` or ``-1``, a planner given by name, ...).
     PlannerError : if the planner breaks the rules (unknown action, range beyond the
         drone's power, no end).
     """
     wall0 = time.perf_counter()
+    if not isinstance(scenario, Scenario):
+        raise ConfigTypeError(f"scenario={scenario!r}: must be a sedmag.Scenario")
+    check_planner_object(planner)
+    seed = check_seed(seed)
     deploy_seq, radio_seq, planner_seq = np.random.SeedSequence(seed).spawn(3)
     if deployment is None:
         deployment = build_deployment(scenario, np.random.default_rng(deploy_seq))
@@ -346,7 +352,8 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
         planning_s += time.perf_counter() - t0
         actions += 1
         if actions > limit:
-            raise PlannerError(f"planner {planner.name!r} did not finish within {limit} actions")
+            raise PlannerError(f"planner {planner.name!r} did not finish within {limit} actions "
+                               f"(the simulator's bound: 200 per sensor + 10000)")
         if isinstance(action, Gather):
             if not (isinstance(action.count, int) and 1 <= action.count <= len(gens)):
                 raise PlannerError(f"Gather count {action.count!r} must be 1..{len(gens)}")

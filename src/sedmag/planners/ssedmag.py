@@ -48,18 +48,17 @@ import math
 from collections.abc import Generator
 from dataclasses import dataclass
 from functools import partial
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
-from sedmag.errors import ConfigError
 from sedmag.graph import graph_reduction
 from sedmag.localization import can_localize
 from sedmag.ordering import visiting_order
 from sedmag.planners.balancing import PREDICTORS, balance_cells
 from sedmag.planners.base import DroneControl, first_contact
 from sedmag.planners.sectors import Balancer
-from sedmag.planners.sedmag import SedmagPlanner, _Sedmag
+from sedmag.planners.sedmag import SedmagPlanner, _Sedmag, order_facts
 from sedmag.protocol import (
     Action,
     Beacon,
@@ -72,6 +71,7 @@ from sedmag.protocol import (
     Post,
     RequestBeacons,
 )
+from sedmag.validation import Interval, Limit, OneOf
 
 __all__ = ["SsedmagPlanner", "SsedmagReducedPlanner", "SsedmagReducedBalancedPlanner",
            "circle_candidates"]
@@ -122,7 +122,8 @@ class SsedmagPlanner(SedmagPlanner):
 
     Parameters
     ----------
-    order_method, exact_time_limit_s, reuse_tol_m, sweep_rounds, sweep_radius_m :
+    order_method, exact_max_expansions, exact_time_limit_s, reuse_tol_m, sweep_rounds,
+    sweep_radius_m :
         as :class:`~sedmag.planners.sedmag.SedmagPlanner`.
     reduced : visit only the fixed sensors of the graph reduction (SSEDMAG-reduced).
     fly_to_localized : fly to an indirectly localized target's estimate (paper Fig. 4a,
@@ -155,10 +156,14 @@ class SsedmagPlanner(SedmagPlanner):
     merge_m: float = 0.3
     balance: str = "none"
 
-    def __post_init__(self) -> None:
-        if self.balance not in ("none", *PREDICTORS):
-            raise ConfigError(f"balance={self.balance!r} is unknown; use 'none', "
-                              + ", ".join(repr(p) for p in PREDICTORS))
+    limits: ClassVar[dict[str, Limit]] = {
+        "balance": OneOf(("none", *PREDICTORS)),
+        "trust_range_factor": Interval(0, 100, closed="right"),
+        "removed_trust_range_factor": Interval(0, 100, closed="right"),
+        "margin_m": Interval(0, 100, unit="m"),
+        "min_baseline_m": Interval(0, 100, unit="m"),
+        "merge_m": Interval(0, 100, unit="m"),
+    }
 
     def plan(self, brief: MissionBrief, rng: np.random.Generator) -> PlanGenerator:
         """Fly one drone's SSEDMAG mission (see the module docstring); with several
@@ -304,6 +309,7 @@ class _Ssedmag(_Sedmag):
             "order_method": order.method,
             "planned_length_m": order.planned_length_m,
             "order_proved_optimal": order.proved_optimal,
+            **order_facts(self.options, order),
             "root": int(self.tables.ids[root]),
             "visited_in_order": int(index.size),
             "final_sweep_visits": swept,
