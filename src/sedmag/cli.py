@@ -1,4 +1,5 @@
-"""Command line: ``sedmag run`` (one mission) and ``sedmag planners`` (SPEC section 7).
+"""Command line: ``sedmag run`` (one mission), ``sedmag planners`` (SPEC section 7), and
+``sedmag sweep`` / ``sedmag reproduce`` (from :mod:`sedmag.study.commands`).
 
 Built on click. A user mistake (bad option, unreadable or malformed file, impossible
 scenario, unwritable output) ends with one line on stderr, ``sedmag: error: ...``, and
@@ -170,57 +171,6 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         click.echo(_metrics_table(result))
 
 
-@cli.command()
-@click.option("--planner", "planners_", multiple=True, default=("sedmag",), show_default=True,
-              help="Planner name (repeatable).")
-@click.option("--sensors", "sensor_counts", multiple=True, type=int,
-              default=(80, 160, 240, 320, 400, 480), show_default=True,
-              help="Sensor count (repeatable).")
-@click.option("--seeds", type=int, default=20, show_default=True,
-              help="Missions per point: seeds first-seed .. first-seed + seeds - 1.")
-@click.option("--first-seed", type=int, default=0, show_default=True)
-@click.option("--drones", type=int, default=1, show_default=True, help="Drones per mission.")
-@click.option("--workers", type=int, default=2, show_default=True, help="Worker processes.")
-@click.option("--sigma", "sigma_db", type=float, default=math.sqrt(3), show_default="sqrt(3)")
-@click.option("--altitude", "altitude_m", type=float, default=1.0, show_default=True)
-@click.option("--layout", type=click.Choice(["grown", "uniform", "clustered"]), default="grown",
-              show_default=True)
-@click.option("--rows", "rows_path", type=click.Path(), default=None,
-              help="Write every mission's metrics here as JSON lines.")
-@click.option("--figure", "figure_path", type=click.Path(), default=None,
-              help="Write the paper-style figures (metrics against density) as PNG here.")
-@click.option("--quiet", is_flag=True, help="No progress bar.")
-def sweep(planners_: tuple[str, ...], sensor_counts: tuple[int, ...], seeds: int,
-          first_seed: int, drones: int, workers: int, sigma_db: float, altitude_m: float,
-          layout: str, rows_path: str | None, figure_path: str | None, quiet: bool) -> None:
-    """Monte Carlo sweep over planners x sensor counts x seeds; prints a markdown table
-    of means with 95 % confidence half-widths."""
-    from sedmag.experiments import markdown_table, run_sweep, summarize, sweep_tasks
-
-    _check_writable(rows_path, "--rows")
-    _check_writable(figure_path, "--figure")
-    if seeds < 1 or workers < 1:
-        raise click.UsageError("--seeds and --workers must be >= 1")
-    for name in planners_:
-        get_planner(name)
-    for n in sensor_counts:
-        if n < 1:
-            raise click.UsageError(f"--sensors {n}: must be >= 1")
-    base = Scenario(layout=layout, drones=drones, radio=RadioConfig(sigma_db=sigma_db),
-                    drone=DroneConfig(altitude_m=altitude_m))
-    tasks = sweep_tasks(planners_, sensor_counts, range(first_seed, first_seed + seeds),
-                        scenario=base)
-    rows = run_sweep(tasks, workers=workers, progress=not quiet)
-    summary = summarize(rows)
-    outputs: list[tuple[str | Path, str | bytes]] = []
-    if rows_path is not None:
-        outputs.append((rows_path, "".join(json.dumps(r) + "\n" for r in rows)))
-    if figure_path is not None:
-        outputs.append((figure_path, _render_sweep(summary, list(planners_))))
-    write_files(outputs)
-    click.echo(markdown_table(summary))
-
-
 def _png(draw: Any, figsize: tuple[float, float]) -> bytes:
     """Render ``draw(fig)`` off screen and return the PNG bytes."""
     import matplotlib
@@ -243,11 +193,15 @@ def _render_plot(result: MissionResult) -> bytes:
     return _png(lambda fig: plot_mission(result, fig.add_subplot()), (8, 8))
 
 
-def _render_sweep(summary: list[dict[str, Any]], planners: list[str]) -> bytes:
-    from sedmag.plotting import plot_sweep
+def _add_study_commands() -> None:
+    """``sedmag reproduce`` and ``sedmag sweep`` live in :mod:`sedmag.study.commands`."""
+    from sedmag.study.commands import reproduce, sweep
 
-    return _png(lambda fig: plot_sweep(summary, axes=fig.subplots(2, 2).ravel(),
-                                       planners=planners), (12, 8.4))
+    cli.add_command(reproduce)
+    cli.add_command(sweep)
+
+
+_add_study_commands()
 
 
 def main(argv: list[str] | None = None) -> None:

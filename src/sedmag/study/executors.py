@@ -1,0 +1,243 @@
+"""Where missions run: this process, local worker processes, or a Dask cluster.
+
+Every executor has one method, :meth:`Executor.outcomes`, an iterator of
+``(status, task_id, payload)`` tuples (:func:`~sedmag.study.tasks.run_task_safe`) in
+completion order. It polls ``should_stop`` at least every :data:`POLL_S` seconds; when it
+returns true the executor stops its workers and raises :class:`Interrupted`. Rows do not
+depend on the executor: each mission is a pure function of its task.
+
+Local workers ignore SIGINT (the terminal sends Ctrl-C to the whole process group; the
+parent decides what to do), and each runs a watchdog thread that ends it as soon as its
+parent is gone, so a SIGKILLed run leaves no orphans.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import threading
+import time
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from typing import Any, Protocol
+
+from sedmag.errors import SedmagError
+from sedmag.study.tasks import MissionTask, run_task_safe
+
+__all__ = ["DaskExecutor", "Executor", "InProcessExecutor", "Interrupted",
+           "LocalProcessExecutor", "POLL_S", "cap_workers", "make_executor"]
+
+#: How often (s) an executor checks whether to stop.
+POLL_S = 0.2
+
+Outcome = tuple[str, str, Any]
+
+
+class Interrupted(SedmagError):
+    """The run was stopped (Ctrl-C); every finished mission is in the store."""
+
+
+class Executor(Protocol):
+    """Runs tasks; see the module docstring."""
+
+    description: str
+
+    def outcomes(self, tasks: Sequence[MissionTask],
+                 should_stop: Callable[[], bool]) -> Iterator[Outcome]: ...
+
+    def kill(self) -> None:
+        """Stop every worker this executor started and release its resources."""
+
+    def abandon(self) -> None:
+        """Kill this executor's worker processes without waiting (second Ctrl-C)."""
+
+
+def cap_workers(workers: int) -> int:
+    """``workers`` capped at the machine's cores (at least 1)."""
+    return max(1, min(int(workers), os.cpu_count() or 1))
+
+
+class InProcessExecutor:
+    """Missions one after the other in this process (``--workers 1``)."""
+
+    description = "1 worker (this process)"
+
+    def outcomes(self, tasks: Sequence[MissionTask],
+                 should_stop: Callable[[], bool]) -> Iterator[Outcome]:
+        for task in tasks:
+            if should_stop():
+                raise Interrupted("stopped")
+            yield run_task_safe(task)
+
+    def kill(self) -> None:
+        pass
+
+    def abandon(self) -> None:
+        pass
+
+
+def _watch_parent(parent: int) -> None:
+    while True:  # the parent is the forkserver, which ends when the run's process does
+        if os.getppid() != parent:
+            os._exit(1)
+        time.sleep(0.5)
+
+
+def _worker_init() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_watch_parent, args=(os.getppid(),), daemon=True).start()
+
+
+class LocalProcessExecutor:
+    """Missions on ``workers`` local processes (capped at the machine's cores).
+
+    At most two tasks per worker are in flight, so a stop cancels little and the
+    parent's memory stays small for any study size.
+    """
+
+    def __init__(self, workers: int) -> None:
+        self.workers = cap_workers(workers)
+        self.description = f"{self.workers} local worker processes"
+        self._pool: ProcessPoolExecutor | None = None
+
+    def outcomes(self, tasks: Sequence[MissionTask],
+                 should_stop: Callable[[], bool]) -> Iterator[Outcome]:
+        import multiprocessing
+
+        ctx = multiprocessing.get_context("forkserver")
+        self._pool = ProcessPoolExecutor(self.workers, mp_context=ctx,
+                                         initializer=_worker_init)
+        pending: set[Future[Outcome]] = set()
+        queue = iter(tasks)
+        try:
+            while True:
+                while len(pending) < 2 * self.workers:
+                    task = next(queue, None)
+                    if task is None:
+                        break
+                    pending.add(self._pool.submit(run_task_safe, task))
+                if not pending:
+                    return
+                done, pending = wait(pending, timeout=POLL_S, return_when=FIRST_COMPLETED)
+                for future in done:
+                    yield future.result()
+                if should_stop():
+                    raise Interrupted("stopped")
+        finally:
+            self.kill()
+
+    def kill(self) -> None:
+        pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        # ProcessPoolExecutor has no public way to end running workers before Python
+        # 3.14 (terminate_workers); its process table is the documented-by-source way.
+        processes = list(getattr(pool, "_processes", {}).values())
+        for p in processes:
+            if p.is_alive():
+                p.kill()
+        pool.shutdown(wait=False, cancel_futures=True)
+        for p in processes:
+            p.join(timeout=5)
+
+    def abandon(self) -> None:
+        pool = self._pool
+        for p in list(getattr(pool, "_processes", {}).values()) if pool else []:
+            try:
+                os.kill(p.pid, signal.SIGKILL)
+            except (OSError, TypeError):
+                pass
+
+
+class DaskExecutor:
+    """Missions on a Dask cluster: an existing scheduler (``address``) or a
+    ``LocalCluster`` of ``workers`` single-threaded processes (``address="local"``)."""
+
+    def __init__(self, address: str, workers: int) -> None:
+        self.address = address
+        self.workers = cap_workers(workers)
+        self._client: Any = None
+        self._cluster: Any = None
+        self.description = ("Dask LocalCluster" if address == "local"
+                            else f"Dask scheduler {address}")
+
+    def _connect(self) -> Any:
+        import logging
+
+        from distributed import Client, LocalCluster
+
+        for name in ("distributed", "tornado"):
+            logging.getLogger(name).setLevel(logging.ERROR)
+        if self.address == "local":
+            self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
+                                         processes=True, dashboard_address=None)
+            self._client = Client(self._cluster)
+        else:
+            try:
+                self._client = Client(self.address, timeout="10s")
+            except OSError as exc:
+                raise SedmagError(f"--scheduler {self.address}: cannot connect ({exc})") \
+                    from None
+        return self._client
+
+    def outcomes(self, tasks: Sequence[MissionTask],
+                 should_stop: Callable[[], bool]) -> Iterator[Outcome]:
+        from distributed import wait as dask_wait
+
+        client = self._connect()
+        threads = max(1, sum(client.nthreads().values()))
+        self.description += f" ({threads} worker threads)"
+        pending: set[Any] = set()
+        queue = iter(tasks)
+        try:
+            while True:
+                while len(pending) < 2 * threads:
+                    task = next(queue, None)
+                    if task is None:
+                        break
+                    pending.add(client.submit(run_task_safe, task, pure=False,
+                                              key=f"sedmag-{task.task_id}-{os.getpid()}"))
+                if not pending:
+                    return
+                try:
+                    done, not_done = dask_wait(list(pending), timeout=POLL_S,
+                                               return_when="FIRST_COMPLETED")
+                except TimeoutError:
+                    done, not_done = set(), pending
+                pending = set(not_done)
+                for future in done:
+                    yield future.result()
+                if should_stop():
+                    client.cancel(list(pending))
+                    raise Interrupted("stopped")
+        finally:
+            self.kill()
+
+    def kill(self) -> None:
+        client, self._client = self._client, None
+        cluster, self._cluster = self._cluster, None
+        if client is not None:
+            client.close(timeout=5)
+        if cluster is not None:
+            cluster.close(timeout=5)
+
+    def abandon(self) -> None:
+        """A LocalCluster's worker processes are children of its nannies; they end when
+        this process does (an existing scheduler's workers belong to their user)."""
+        cluster = self._cluster
+        for proc in getattr(cluster, "workers", {}).values() if cluster else []:
+            pid = getattr(getattr(proc, "process", None), "pid", None)
+            if pid:
+                try:
+                    os.kill(pid, signal.SIGKILL)
+                except OSError:
+                    pass
+
+
+def make_executor(workers: int, scheduler: str | None = None) -> Executor:
+    """The executor for ``--workers`` and ``--scheduler``."""
+    if scheduler:
+        return DaskExecutor(scheduler, workers)
+    if cap_workers(workers) == 1:
+        return InProcessExecutor()
+    return LocalProcessExecutor(workers)

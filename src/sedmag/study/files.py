@@ -1,0 +1,385 @@
+"""Study files: a TOML description of a grid of missions and of what to draw from it.
+
+A study file has these tables (every key is checked; a bad one is reported as one line
+naming the file and the key)::
+
+    [study]      name, title, description, seeds (count), first_seed, docs
+    [scenario]   base scenario options, in ``sedmag run``'s names (sensors, density,
+                 drones, deployment, layout, region_size, region, sigma, altitude,
+                 min_beacons)
+    [grid]       scenario options with a list of values each: the missions are the
+                 product of the grid, the seeds and the series
+    [[series]]   label, planner, options (planner options), scenario (overrides)
+    [[figure]]   id, paper, title, x, y, series, where, file, pairs, [[figure.claim]]
+                 (text, check)
+
+A claim's ``check`` makes the paper's statement a computed verdict; the kinds are in
+:mod:`sedmag.study.claims`. The paper's studies ship in the package
+(:func:`study_names`).
+"""
+
+from __future__ import annotations
+
+import itertools
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from sedmag.errors import ConfigError, SedmagError
+from sedmag.study.tasks import (
+    SCENARIO_KEYS,
+    MissionTask,
+    canonical_json,
+    check_scenario_options,
+    file_sha256,
+)
+
+__all__ = ["Claim", "FigureSpec", "Series", "Study", "load_study", "parse_study",
+           "study_names", "study_path"]
+
+#: Row columns a figure may put on its x axis or filter on with ``where``.
+X_COLUMNS = ("density_per_m2", "sensors", "drones", "sigma_db", "altitude_m", "min_beacons")
+#: Row columns a figure may plot.
+Y_COLUMNS = ("failure_ratio", "localized_ratio", "rmse_m", "mean_error_m", "max_error_m",
+             "crlb_rmse_m", "beacons_per_sensor", "beacon_points", "path_length_m",
+             "energy_j", "latency_s")
+
+
+class StudyError(ConfigError):
+    """A study file that cannot be used."""
+
+
+@dataclass(frozen=True)
+class Series:
+    """One line of the figures: a planner under one option set (and scenario overrides)."""
+
+    label: str
+    planner: str
+    options: Mapping[str, Any] = field(default_factory=dict)
+    scenario: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Claim:
+    """The paper's statement about a figure, and optionally how to check it.
+
+    ``check`` is ``None`` for a claim that is not checked automatically.
+    """
+
+    text: str
+    check: Mapping[str, Any] | None = None
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """One figure of the report (and its table)."""
+
+    id: str
+    title: str
+    x: str
+    y: str
+    series: tuple[str, ...]
+    file: str
+    paper: str = ""
+    where: Mapping[str, Any] = field(default_factory=dict)
+    pairs: tuple[tuple[str, str], ...] = ()
+    claims: tuple[Claim, ...] = ()
+
+
+@dataclass(frozen=True)
+class Study:
+    """A parsed study file.
+
+    Attributes
+    ----------
+    name, title, description : text.
+    seeds : the seeds of every point.
+    scenario : base scenario options.
+    grid : scenario options that vary, each with its values.
+    series : the planners under their option sets.
+    figures : what the report draws.
+    docs : a link to the project's discussion of the results.
+    source : where the file came from (for messages).
+    base_dir : directory that relative deployment paths are resolved against.
+    """
+
+    name: str
+    title: str
+    description: str
+    seeds: tuple[int, ...]
+    scenario: Mapping[str, Any]
+    grid: Mapping[str, tuple[Any, ...]]
+    series: tuple[Series, ...]
+    figures: tuple[FigureSpec, ...]
+    docs: str = ""
+    source: str = "<study>"
+    base_dir: str = "."
+
+    def series_by_label(self) -> dict[str, Series]:
+        return {s.label: s for s in self.series}
+
+    def grid_points(self) -> list[dict[str, Any]]:
+        """Every combination of the grid's values, in file order."""
+        keys = list(self.grid)
+        return [dict(zip(keys, values, strict=True))
+                for values in itertools.product(*(self.grid[k] for k in keys))]
+
+    def definition(self) -> dict[str, Any]:
+        """What determines the missions (not the figures): hashed into the store's
+        manifest, so a changed definition is noticed."""
+        return {"name": self.name, "seeds": list(self.seeds), "scenario": dict(self.scenario),
+                "grid": {k: list(v) for k, v in self.grid.items()},
+                "series": [{"label": s.label, "planner": s.planner, "options": dict(s.options),
+                            "scenario": dict(s.scenario)} for s in self.series],
+                "deployments": self._deployment_hashes()}
+
+    def definition_json(self) -> str:
+        return canonical_json(self.definition())
+
+    def _deployment_paths(self) -> set[str]:
+        paths = set()
+        for point in self.grid_points():
+            for s in self.series:
+                opts = {**self.scenario, **point, **s.scenario}
+                if opts.get("deployment"):
+                    paths.add(self._resolve(opts["deployment"]))
+        return paths
+
+    def _deployment_hashes(self) -> dict[str, str]:
+        out = {}
+        for p in sorted(self._deployment_paths()):
+            try:
+                out[Path(p).name] = file_sha256(p)
+            except OSError as exc:
+                raise StudyError(f"{self.source}: deployment {p}: {exc.strerror}") from None
+        return out
+
+    def _resolve(self, path: str) -> str:
+        p = Path(path)
+        return str(p if p.is_absolute() else (Path(self.base_dir) / p).resolve())
+
+    def tasks(self, provenance: Mapping[str, str | None] | None = None) -> list[MissionTask]:
+        """The study's missions, in order: grid point, then seed, then series.
+
+        Raises
+        ------
+        StudyError
+            If a series names a planner that is not registered, or a planner option that
+            the planner does not have.
+        """
+        from sedmag.planners import get_planner
+
+        for s in self.series:
+            try:
+                get_planner(s.planner, **s.options)
+            except SedmagError as exc:
+                raise StudyError(f"{self.source}: series {s.label!r}: {exc}") from None
+        hashes = {}
+        for p in self._deployment_paths():
+            hashes[p] = file_sha256(p)
+        out: list[MissionTask] = []
+        for point in self.grid_points():
+            for seed in self.seeds:
+                for s in self.series:
+                    opts = {**self.scenario, **point, **s.scenario}
+                    sha = None
+                    if opts.get("deployment"):
+                        opts["deployment"] = self._resolve(opts["deployment"])
+                        sha = hashes[opts["deployment"]]
+                    out.append(MissionTask(self.name, len(out), s.label, s.planner,
+                                           dict(s.options), opts, seed, sha, provenance))
+        return out
+
+
+def study_names() -> list[str]:
+    """Names of the studies shipped in the package (``sedmag reproduce --list``)."""
+    root = resources.files("sedmag.study") / "studies"
+    return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".toml"))
+
+
+def study_path(name_or_path: str) -> Path:
+    """The file of a shipped study's name, or ``name_or_path`` itself if it is a file."""
+    p = Path(name_or_path)
+    if p.suffix == ".toml" or p.is_file():
+        if not p.is_file():
+            raise StudyError(f"study file {name_or_path}: no such file")
+        return p
+    shipped = resources.files("sedmag.study") / "studies" / f"{name_or_path}.toml"
+    if not shipped.is_file():
+        raise StudyError(f"unknown study {name_or_path!r}; choose one of: "
+                         + ", ".join(study_names()) + " (or give a .toml file)")
+    return Path(str(shipped))
+
+
+def load_study(name_or_path: str) -> Study:
+    """Read and check a study by shipped name or file path."""
+    path = study_path(name_or_path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise StudyError(f"{path.name}: not valid TOML: {exc}") from None
+    return parse_study(data, source=path.name, base_dir=str(path.parent.resolve()))
+
+
+def _table(data: Mapping[str, Any], key: str, where: str, allowed: Sequence[str],
+           required: Sequence[str] = ()) -> dict[str, Any]:
+    value = data.get(key, {})
+    if not isinstance(value, dict):
+        raise StudyError(f"{where} {key}: expected a table")
+    for k in value:
+        if k not in allowed:
+            raise StudyError(f"{where} [{key}] {k}: unknown key; use one of "
+                             + ", ".join(allowed))
+    for k in required:
+        if k not in value:
+            raise StudyError(f"{where} [{key}] {k}: missing")
+    return value
+
+
+def _typed(value: Any, types: tuple[type, ...], where: str, what: str) -> Any:
+    if isinstance(value, bool) and bool not in types or not isinstance(value, types):
+        raise StudyError(f"{where}: expected {what}, got {value!r}")
+    return value
+
+
+def parse_study(data: Mapping[str, Any], *, source: str = "<study>",
+                base_dir: str = ".") -> Study:
+    """Check a study's parsed TOML and build the :class:`Study`.
+
+    Raises
+    ------
+    StudyError
+        One line naming ``source`` and the offending key.
+    """
+    for k in data:
+        if k not in ("study", "scenario", "grid", "series", "figure"):
+            raise StudyError(f"{source}: [{k}]: unknown table; use study, scenario, grid, "
+                             f"series, figure")
+    head = _table(data, "study", source, ("name", "title", "description", "seeds",
+                                          "first_seed", "docs"), ("name", "seeds"))
+    name = _typed(head["name"], (str,), f"{source}: [study] name", "a string")
+    seeds = _typed(head["seeds"], (int,), f"{source}: [study] seeds", "an integer")
+    first = _typed(head.get("first_seed", 0), (int,), f"{source}: [study] first_seed",
+                   "an integer")
+    if seeds < 1:
+        raise StudyError(f"{source}: [study] seeds: {seeds} must be >= 1")
+    scenario = _table(data, "scenario", source, tuple(SCENARIO_KEYS))
+    check_scenario_options(scenario, f"{source}: [scenario]")
+    grid_raw = _table(data, "grid", source, tuple(SCENARIO_KEYS))
+    grid: dict[str, tuple[Any, ...]] = {}
+    for k, values in grid_raw.items():
+        if not isinstance(values, list) or not values:
+            raise StudyError(f"{source}: [grid] {k}: expected a non-empty list of values")
+        for v in values:
+            check_scenario_options({**scenario, k: v}, f"{source}: [grid]")
+        grid[k] = tuple(values)
+    series = _parse_series(data.get("series"), source, scenario)
+    study = Study(name=name, title=str(head.get("title", name)),
+                  description=str(head.get("description", "")),
+                  seeds=tuple(range(first, first + seeds)), scenario=scenario, grid=grid,
+                  series=series, figures=(), docs=str(head.get("docs", "")), source=source,
+                  base_dir=base_dir)
+    figures = _parse_figures(data.get("figure", []), source, study)
+    return Study(**{**study.__dict__, "figures": figures})
+
+
+def _parse_series(raw: Any, source: str, scenario: Mapping[str, Any]) -> tuple[Series, ...]:
+    if not isinstance(raw, list) or not raw:
+        raise StudyError(f"{source}: [[series]]: at least one series is needed")
+    out: list[Series] = []
+    for i, entry in enumerate(raw):
+        where = f"{source}: [[series]] #{i + 1}"
+        if not isinstance(entry, dict):
+            raise StudyError(f"{where}: expected a table")
+        for k in entry:
+            if k not in ("label", "planner", "options", "scenario"):
+                raise StudyError(f"{where} {k}: unknown key; use label, planner, options, "
+                                 f"scenario")
+        planner = _typed(entry.get("planner"), (str,), f"{where} planner", "a planner name")
+        label = _typed(entry.get("label", planner), (str,), f"{where} label", "a string")
+        options = _typed(entry.get("options", {}), (dict,), f"{where} options", "a table")
+        overrides = _typed(entry.get("scenario", {}), (dict,), f"{where} scenario", "a table")
+        check_scenario_options({**scenario, **overrides}, f"{where} scenario:")
+        if label in {s.label for s in out}:
+            raise StudyError(f"{where} label: {label!r} is used twice")
+        out.append(Series(label, planner, dict(options), dict(overrides)))
+    return tuple(out)
+
+
+_FIGURE_KEYS = ("id", "paper", "title", "x", "y", "series", "where", "file", "pairs", "claim")
+
+
+def _parse_figures(raw: Any, source: str, study: Study) -> tuple[FigureSpec, ...]:
+    from sedmag.study.claims import check_claim_spec
+
+    if not isinstance(raw, list):
+        raise StudyError(f"{source}: [[figure]]: expected an array of tables")
+    labels = [s.label for s in study.series]
+    out: list[FigureSpec] = []
+    for i, entry in enumerate(raw):
+        where = f"{source}: [[figure]] #{i + 1}"
+        if not isinstance(entry, dict):
+            raise StudyError(f"{where}: expected a table")
+        for k in entry:
+            if k not in _FIGURE_KEYS:
+                raise StudyError(f"{where} {k}: unknown key; use one of "
+                                 + ", ".join(_FIGURE_KEYS))
+        fid = _typed(entry.get("id", f"figure{i + 1}"), (str,), f"{where} id", "a string")
+        where = f"{source}: [[figure]] {fid}"
+        x = _typed(entry.get("x", "density_per_m2"), (str,), f"{where} x", "a column name")
+        y = _typed(entry.get("y"), (str,), f"{where} y", "a column name")
+        if x not in X_COLUMNS:
+            raise StudyError(f"{where} x: {x!r} is not one of " + ", ".join(X_COLUMNS))
+        if y not in Y_COLUMNS:
+            raise StudyError(f"{where} y: {y!r} is not one of " + ", ".join(Y_COLUMNS))
+        series = tuple(_typed(entry.get("series", labels), (list,), f"{where} series",
+                              "a list of series labels"))
+        for s in series:
+            if s not in labels:
+                raise StudyError(f"{where} series: {s!r} is not a series label of the study")
+        where_filter = _typed(entry.get("where", {}), (dict,), f"{where} where", "a table")
+        for k in where_filter:
+            if k not in X_COLUMNS:
+                raise StudyError(f"{where} where {k}: not one of " + ", ".join(X_COLUMNS))
+        file = _typed(entry.get("file", f"{fid}.png"), (str,), f"{where} file", "a file name")
+        if Path(file).suffix.lower() not in (".png", ".pdf", ".svg") or Path(file).name != file:
+            raise StudyError(f"{where} file: {file!r} must be a bare name ending in .png, "
+                             f".pdf or .svg")
+        pairs = []
+        for pair in _typed(entry.get("pairs", []), (list,), f"{where} pairs", "a list"):
+            if (not isinstance(pair, list) or len(pair) != 2
+                    or any(p not in labels for p in pair)):
+                raise StudyError(f"{where} pairs: {pair!r} must be [label, label] of series")
+            pairs.append((pair[0], pair[1]))
+        claims = []
+        for j, c in enumerate(_typed(entry.get("claim", []), (list,), f"{where} claim",
+                                     "an array of tables")):
+            cw = f"{where} claim #{j + 1}"
+            if not isinstance(c, dict) or set(c) - {"text", "check"} or "text" not in c:
+                raise StudyError(f"{cw}: expected a table with text and optional check")
+            check = c.get("check")
+            if check is not None:
+                check_claim_spec(check, labels, cw)
+            claims.append(Claim(str(c["text"]), check))
+        out.append(FigureSpec(id=fid, title=str(entry.get("title", fid)), x=x, y=y,
+                              series=series, file=file, paper=str(entry.get("paper", "")),
+                              where=where_filter, pairs=tuple(pairs), claims=tuple(claims)))
+    _check_axes(out, study, source)
+    return tuple(out)
+
+
+def _check_axes(figures: list[FigureSpec], study: Study, source: str) -> None:
+    """A figure's points must differ only in x: any other grid key needs ``where``."""
+    to_column = {"density": "density_per_m2", "sensors": "sensors", "drones": "drones",
+                 "sigma": "sigma_db", "altitude": "altitude_m", "min_beacons": "min_beacons"}
+    for f in figures:
+        for key in study.grid:
+            column = to_column.get(key)
+            if column != f.x and column not in f.where and len(study.grid[key]) > 1:
+                raise StudyError(f"{source}: [[figure]] {f.id} where: grid key {key!r} varies "
+                                 f"but is not the x axis; pick one value with where = "
+                                 f"{{ {column or key} = ... }}")
+

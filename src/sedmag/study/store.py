@@ -1,0 +1,225 @@
+"""The results store: a directory that survives kill, crash and Ctrl-C.
+
+Layout of ``DIR/store/``::
+
+    manifest.json     the study's mission definition, its hash, provenance, sessions
+    missions.jsonl    the journal: one JSON object per finished mission, appended at once
+    missions.parquet  the same rows in task order with the fixed schema (export)
+    .lock             held (flock) while a process writes the store
+
+Why JSON lines as the journal and Parquet as the export: a Parquet file cannot be
+appended to, so one row per finished mission would mean one file per mission or a
+rewrite per mission; a JSON line is one ``write`` + ``flush`` + ``fsync``, and a torn last
+line (the process killed mid-write) is detected and dropped when the store is opened.
+JSON keeps floats exactly (shortest round-trip repr), so rows are byte-identical for any
+executor. The Parquet export, written atomically after every run, is what
+``pandas.read_parquet`` opens with the schema of :data:`~sedmag.study.tasks.ROW_SCHEMA`
+(``pandas.read_json(path, lines=True)`` reads the journal too, with inferred types).
+"""
+
+from __future__ import annotations
+
+import fcntl
+import hashlib
+import json
+import os
+import platform
+import subprocess
+import time
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+from sedmag.errors import SedmagError
+from sedmag.study.tasks import ROW_SCHEMA, WALL_TIME_FIELDS
+
+__all__ = ["Store", "StoreError", "provenance", "canonical_rows"]
+
+_ARROW_TYPES = {"str": "string", "int": "int64", "float": "float64", "bool": "bool"}
+
+
+class StoreError(SedmagError):
+    """A store that cannot be used as asked (other study, in use, corrupt)."""
+
+
+def provenance() -> dict[str, str | None]:
+    """The sedmag version and, when the package runs from a git checkout, its commit."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        v = version("sedmag")
+    except PackageNotFoundError:
+        from sedmag import __version__ as v
+    commit = None
+    here = Path(__file__).resolve().parent
+    try:
+        out = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"],
+                             capture_output=True, text=True, timeout=5)
+        if out.returncode == 0:
+            commit = out.stdout.strip() or None
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return {"sedmag_version": v, "git_commit": commit}
+
+
+class Store:
+    """An open store (use :meth:`open`; close with :meth:`close` or ``with``).
+
+    Attributes
+    ----------
+    path : the store directory.
+    rows : the finished missions' rows, by task id.
+    """
+
+    def __init__(self, path: Path, lock_fd: int, manifest: dict[str, Any],
+                 rows: dict[str, dict[str, Any]]) -> None:
+        self.path = path
+        self._lock_fd = lock_fd
+        self.manifest = manifest
+        self.rows = rows
+        self._journal = open(path / "missions.jsonl", "a", encoding="utf-8")  # noqa: SIM115
+
+    @classmethod
+    def open(cls, path: str | Path, definition: Mapping[str, Any], *,
+             restart: bool = False) -> Store:
+        """Open (or create) the store at ``path`` for the study ``definition``.
+
+        Raises
+        ------
+        StoreError
+            If another process holds the store, if it belongs to another definition
+            (unless ``restart``, which empties it), or if the journal is corrupt.
+        """
+        path = Path(path)
+        path.mkdir(parents=True, exist_ok=True)
+        fd = os.open(path / ".lock", os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise StoreError(f"store {path} is in use by another sedmag process") from None
+        try:
+            manifest, rows = cls._load(path, definition, restart)
+        except BaseException:
+            os.close(fd)
+            raise
+        return cls(path, fd, manifest, rows)
+
+    @staticmethod
+    def _load(path: Path, definition: Mapping[str, Any],
+              restart: bool) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+        text = json.dumps(definition, sort_keys=True, separators=(",", ":"))
+        digest = hashlib.sha256(text.encode()).hexdigest()
+        mpath, jpath = path / "manifest.json", path / "missions.jsonl"
+        if mpath.exists() and not restart:
+            try:
+                manifest = json.loads(mpath.read_text())
+            except (OSError, json.JSONDecodeError):
+                raise StoreError(f"store {path}: manifest.json is unreadable; rerun with "
+                                 f"--restart to start over") from None
+            if manifest.get("definition_sha256") != digest:
+                raise StoreError(
+                    f"store {path} holds study {manifest.get('study')!r} with another "
+                    f"definition (seeds, grid, series or scenario changed); rerun with "
+                    f"--restart to discard its {_count_lines(jpath)} missions, or use "
+                    f"another --out")
+        else:
+            for p in (jpath, path / "missions.parquet"):
+                if p.exists():
+                    p.unlink()
+            manifest = {"study": definition.get("name"), "definition_sha256": digest,
+                        "definition": definition, "schema": [list(c) for c in ROW_SCHEMA],
+                        "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                        "sessions": []}
+        manifest["sessions"].append({
+            "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+            **provenance(), "python": platform.python_version(),
+            "machine": platform.machine()})
+        _write_atomic(mpath, json.dumps(manifest, indent=2) + "\n")
+        return manifest, _read_journal(jpath)
+
+    def append(self, row: Mapping[str, Any]) -> None:
+        """Append one finished mission's row and make it durable (fsync)."""
+        if row["task_id"] in self.rows:
+            raise StoreError(f"mission {row['task_id']} is already in the store")
+        self._journal.write(json.dumps(row, separators=(",", ":")) + "\n")
+        self._journal.flush()
+        os.fsync(self._journal.fileno())
+        self.rows[row["task_id"]] = dict(row)
+
+    def sorted_rows(self) -> list[dict[str, Any]]:
+        """The rows in task order."""
+        return sorted(self.rows.values(), key=lambda r: r["task_index"])
+
+    def export_parquet(self) -> Path:
+        """Write ``missions.parquet`` (task order, fixed schema) atomically; its path."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        schema = pa.schema([(name, _ARROW_TYPES[kind]) for name, kind, _ in ROW_SCHEMA])
+        rows = self.sorted_rows()
+        table = pa.table({name: [r[name] for r in rows] for name, _, _ in ROW_SCHEMA},
+                         schema=schema)
+        target = self.path / "missions.parquet"
+        tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+        try:
+            pq.write_table(table, tmp)
+            os.replace(tmp, target)
+        finally:
+            if tmp.exists():
+                tmp.unlink()
+        return target
+
+    def close(self) -> None:
+        """Close the journal and release the lock."""
+        if not self._journal.closed:
+            self._journal.close()
+            os.close(self._lock_fd)
+
+    def __enter__(self) -> Store:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _count_lines(path: Path) -> int:
+    try:
+        with open(path, "rb") as fh:
+            return sum(1 for _ in fh)
+    except OSError:
+        return 0
+
+
+def _read_journal(path: Path) -> dict[str, dict[str, Any]]:
+    """The journal's rows by task id; a torn last line (no newline) is cut off."""
+    if not path.exists():
+        return {}
+    data = path.read_bytes()
+    end = data.rfind(b"\n") + 1
+    if end < len(data):  # killed mid-write: drop the partial line
+        with open(path, "r+b") as fh:
+            fh.truncate(end)
+    rows: dict[str, dict[str, Any]] = {}
+    for number, line in enumerate(data[:end].splitlines(), start=1):
+        try:
+            row = json.loads(line)
+        except json.JSONDecodeError:
+            raise StoreError(f"store journal {path}: line {number} is not JSON; rerun with "
+                             f"--restart to start over") from None
+        rows[row["task_id"]] = row  # a row is appended once; a repeat would be identical
+    return rows
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def canonical_rows(rows: Iterable[Mapping[str, Any]]) -> str:
+    """Rows in task order without wall-time fields, as JSON lines: equal for any executor
+    and worker count (what the kill and Dask tests compare)."""
+    ordered = sorted(rows, key=lambda r: r["task_index"])
+    return "".join(json.dumps({k: v for k, v in r.items() if k not in WALL_TIME_FIELDS},
+                              separators=(",", ":")) + "\n" for r in ordered)
