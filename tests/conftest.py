@@ -51,3 +51,43 @@ class ActionSpy:
         from sedmag.protocol import Beacon
 
         return [a.range_m for a in self.actions if isinstance(a, Beacon)]
+
+
+TINY_STUDY = """
+[study]
+name = "tiny"
+seeds = {seeds}
+[scenario]
+region_size = 50
+[grid]
+density = [0.016, 0.024]
+[[series]]
+label = "SEDMAG"
+planner = "sedmag"
+[[series]]
+label = "SSEDMAG-reduced"
+planner = "ssedmag-reduced"
+[[series]]
+label = "Zcurve"
+planner = "zcurve"
+{extra}
+[[figure]]
+id = "energy"
+y = "energy_j"
+[[figure.claim]]
+text = "SSEDMAG-reduced below SEDMAG"
+check = {{ kind = "below", series = ["SSEDMAG-reduced"], than = "SEDMAG" }}
+"""
+
+
+@pytest.fixture
+def study_file(tmp_path):
+    """Factory: a small study file (40-60 sensors in 50 m x 50 m, 3 series, 2 densities)
+    with ``seeds`` seeds; ``extra`` is appended TOML (e.g. another series)."""
+
+    def make(seeds: int = 2, extra: str = "", name: str = "tiny.toml") -> Path:
+        path = tmp_path / name
+        path.write_text(TINY_STUDY.format(seeds=seeds, extra=extra))
+        return path
+
+    return make

@@ -58,16 +58,29 @@ def cap_workers(workers: int) -> int:
 
 
 class InProcessExecutor:
-    """Missions one after the other in this process (``--workers 1``)."""
+    """Missions one after the other in this process (``--workers 1``).
+
+    While a mission runs, ``in_mission`` is true: a Ctrl-C then raises
+    ``KeyboardInterrupt`` inside it (:mod:`sedmag.study.runner`), so a long mission does
+    not delay the stop; its half-done work is dropped.
+    """
 
     description = "1 worker (this process)"
+    in_mission = False
 
     def outcomes(self, tasks: Sequence[MissionTask],
                  should_stop: Callable[[], bool]) -> Iterator[Outcome]:
         for task in tasks:
             if should_stop():
                 raise Interrupted("stopped")
-            yield run_task_safe(task)
+            self.in_mission = True
+            try:
+                outcome = run_task_safe(task)
+            except KeyboardInterrupt:
+                raise Interrupted("stopped") from None
+            finally:
+                self.in_mission = False
+            yield outcome
 
     def kill(self) -> None:
         pass
@@ -77,15 +90,15 @@ class InProcessExecutor:
 
 
 def _watch_parent(parent: int) -> None:
-    while True:  # the parent is the forkserver, which ends when the run's process does
+    while True:
         if os.getppid() != parent:
             os._exit(1)
         time.sleep(0.5)
 
 
-def _worker_init() -> None:
+def _worker_init(parent: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    threading.Thread(target=_watch_parent, args=(os.getppid(),), daemon=True).start()
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
 
 
 class LocalProcessExecutor:
@@ -104,9 +117,10 @@ class LocalProcessExecutor:
                  should_stop: Callable[[], bool]) -> Iterator[Outcome]:
         import multiprocessing
 
-        ctx = multiprocessing.get_context("forkserver")
+        ctx = multiprocessing.get_context("spawn")
         self._pool = ProcessPoolExecutor(self.workers, mp_context=ctx,
-                                         initializer=_worker_init)
+                                         initializer=_worker_init,
+                                         initargs=(os.getpid(),))
         pending: set[Future[Outcome]] = set()
         queue = iter(tasks)
         try:

@@ -228,14 +228,14 @@ def _table(data: Mapping[str, Any], key: str, where: str, allowed: Sequence[str]
            required: Sequence[str] = ()) -> dict[str, Any]:
     value = data.get(key, {})
     if not isinstance(value, dict):
-        raise StudyError(f"{where} {key}: expected a table")
+        raise StudyError(f"{where}: [{key}]: expected a table")
     for k in value:
         if k not in allowed:
-            raise StudyError(f"{where} [{key}] {k}: unknown key; use one of "
+            raise StudyError(f"{where}: [{key}] {k}: unknown key; use one of "
                              + ", ".join(allowed))
     for k in required:
         if k not in value:
-            raise StudyError(f"{where} [{key}] {k}: missing")
+            raise StudyError(f"{where}: [{key}] {k}: missing")
     return value
 
 

@@ -75,6 +75,8 @@ def _sigint(executor: Executor) -> Iterator[threading.Event]:
         stop.set()
         os.write(2, b"\nsedmag: stopping; finished missions are kept (Ctrl-C again to "
                     b"quit at once)\n")
+        if getattr(executor, "in_mission", False):
+            raise KeyboardInterrupt  # out of this process's own mission, not the store
 
     previous = signal.signal(signal.SIGINT, handler)
     try:

@@ -1,0 +1,118 @@
+"""`sedmag reproduce quick` end to end (CI runs it), and the report's parts."""
+
+import json
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+from sedmag.study import load_study
+from sedmag.study.aggregate import Point
+from sedmag.study.claims import evaluate_claim
+from sedmag.study.figures import figure_bytes
+from sedmag.study.files import study_path
+from sedmag.study.report import REPORT_SECTIONS
+from sedmag.study.stats import mean_interval
+from sedmag.study.tasks import ROW_SCHEMA
+
+
+@pytest.fixture(scope="module")
+def quick_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("quick")
+    proc = subprocess.run([sys.executable, "-m", "sedmag", "reproduce", "quick", "--out",
+                           str(out), "--format", "pdf"], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    return out, proc
+
+
+def test_quick_reproduction_writes_every_section(quick_report):
+    out, proc = quick_report
+    study = load_study("quick")
+    text = (out / "report.md").read_text()
+    assert text.startswith(f"# {study.title}")
+    for heading in REPORT_SECTIONS:
+        assert heading in text
+    assert "t(0.975, n-1)" in text and "Clopper-Pearson" in text
+    for fig in study.figures:
+        assert f"## {fig.paper}: {fig.title}" in text
+        section = text.split(f"## {fig.paper}: {fig.title}")[1].split("\n## ")[0]
+        assert "### Our table" in section and "### The paper's claim and ours" in section
+        assert f"(figures/{fig.id}.png)" in section
+        assert "n = 3 missions (seeds) per point" in section
+        for claim in fig.claims:
+            line = next(x for x in section.splitlines() if x.startswith(f"| {claim.text} |"))
+            verdict = line.rstrip(" |").rsplit("| ", 1)[1]
+            assert verdict.split(":")[0] in ("holds", "differs", "inconclusive")
+        for label in fig.series:
+            assert label in section.split("### Our table")[1].split("###")[0]
+        assert (out / "figures" / f"{fig.id}.png").read_bytes()[:4] == b"\x89PNG"
+        assert (out / "figures" / f"{fig.id}.pdf").read_bytes()[:5] == b"%PDF-"
+    assert "### Paired comparisons" in text
+    assert b"<svg" in (out / "figures" / "energy.svg").read_bytes()[:400]  # file = .svg
+    assert "24 of 24 missions" in proc.stdout and "missions/s" in proc.stdout
+
+
+def test_quick_store_opens_in_pandas_with_the_schema(quick_report):
+    out, _ = quick_report
+    df = pd.read_parquet(out / "store" / "missions.parquet")
+    assert list(df.columns) == [n for n, _, _ in ROW_SCHEMA]
+    assert len(df) == 24 and df["task_id"].is_unique
+    assert set(df["series"]) == {"SEDMAG", "SSEDMAG-reduced", "DREAMS", "Zcurve"}
+    manifest = json.loads((out / "store" / "manifest.json").read_text())
+    assert manifest["study"] == "quick" and manifest["sessions"]
+
+
+def test_rerun_of_a_complete_store_runs_nothing_and_redraws(quick_report):
+    out, _ = quick_report
+    proc = subprocess.run([sys.executable, "-m", "sedmag", "reproduce", "quick", "--out",
+                           str(out), "--quiet"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0 and "missions/s" not in proc.stdout
+
+
+def test_a_changed_study_is_refused_for_an_existing_store(quick_report, tmp_path):
+    out, _ = quick_report
+    f = tmp_path / "quick.toml"
+    f.write_text(study_path("quick").read_text().replace("seeds = 3", "seeds = 4"))
+    proc = subprocess.run([sys.executable, "-m", "sedmag", "reproduce", str(f), "--out",
+                           str(out), "--quiet"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 1 and proc.stderr.count("\n") == 1
+    assert "another definition" in proc.stderr and "--restart" in proc.stderr
+
+
+@pytest.mark.parametrize("name, magic", [("f.png", b"\x89PNG"), ("f.pdf", b"%PDF-"),
+                                         ("f.svg", b"<?xml")])
+def test_a_figure_name_gives_its_format(name, magic):
+    pts = {"A": [Point("A", 1.0, mean_interval([1.0, 2.0]), {0: 1.0, 1: 2.0})]}
+    assert figure_bytes(pts, "density_per_m2", "energy_j", name).startswith(magic)
+
+
+def _points(values_a, values_b):
+    out = {}
+    for label, values in (("A", values_a), ("B", values_b)):
+        out[label] = [Point(label, float(x), mean_interval(list(v)), dict(enumerate(v)))
+                      for x, v in values.items()]
+    return out
+
+
+def test_claim_verdicts_are_computed_from_the_data():
+    lower = _points({1: [1.0, 1.1, 0.9]}, {1: [2.0, 2.2, 1.9]})
+    below = {"kind": "below", "series": ["A"], "than": "B"}
+    assert evaluate_claim("A below B", below, lower, "x").verdict == "holds"
+    assert evaluate_claim("B below A", {**below, "series": ["B"], "than": "A"}, lower,
+                          "x").verdict.startswith("differs")
+    noisy = _points({1: [1.0, 3.0, 0.5]}, {1: [2.0, 1.0, 2.0]})
+    assert evaluate_claim("A below B", below, noisy, "x").verdict.startswith("inconclusive")
+    at_most = {"kind": "at_most", "series": ["A"], "value": 1.05}
+    assert evaluate_claim("A <= 1.05", at_most, lower, "x").verdict == "holds"
+    assert evaluate_claim("A <= 0.5", {**at_most, "value": 0.5}, lower,
+                          "x").verdict.startswith("differs")
+    rel = {"kind": "relative_below", "series": ["A"], "than": "B", "low": 0.4, "high": 0.6}
+    assert evaluate_claim("A 40-60 % below", rel, lower, "x").verdict == "holds"
+    assert evaluate_claim("A 0-10 % below", {**rel, "high": 0.1, "low": 0.0}, lower,
+                          "x").verdict.startswith("differs")
+    grows = _points({1: [1.0, 1.1, 0.9], 2: [3.0, 3.1, 2.9]}, {1: [1.0], 2: [1.0]})
+    assert evaluate_claim("A grows", {"kind": "increasing", "series": ["A"]}, grows,
+                          "x").verdict == "holds"
+    assert evaluate_claim("flat", None, grows, "x").verdict == "not checked automatically"
