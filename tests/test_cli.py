@@ -159,3 +159,55 @@ def test_region_polygon_option(tmp_path):
 def test_bad_regions(region, message):
     code, _, stderr = run_cli("run", "--quiet", "--region", region)
     assert code != 0 and message in stderr and len(stderr.strip().splitlines()) == 1
+
+
+def test_sweep_compares_one_planner_under_two_option_sets(tmp_path, capsys):
+    rows = tmp_path / "rows.jsonl"
+    main(["sweep", "--planner", "ssedmag", "--planner", "ssedmag:fly_to_localized=false",
+          "--density", "0.02", "--region-size", "50", "--seeds", "2", "--workers", "1",
+          "--min-beacons", "3", "--min-beacons", "4", "--quiet", "--rows", str(rows)])
+    table = capsys.readouterr().out
+    lines = [json.loads(line) for line in rows.read_text().splitlines()]
+    assert len(lines) == 2 * 2 * 2
+    assert {r["series"] for r in lines} == {"ssedmag", "ssedmag:fly_to_localized=false"}
+    assert {r["min_beacons"] for r in lines} == {3, 4}
+    options = {r["series"]: json.loads(r["planner_options"]) for r in lines}
+    assert options["ssedmag"]["fly_to_localized"] is True
+    assert options["ssedmag:fly_to_localized=false"]["fly_to_localized"] is False
+    assert table.count("| ssedmag:fly_to_localized=false |") == 2  # one row per k
+    assert "[" in table  # intervals, not "± 0"
+
+
+def test_sweep_takes_runs_options(tmp_path, intel_lab, capsys):
+    rows = tmp_path / "rows.jsonl"
+    main(["sweep", "--planner", "sedmag", "--deployment", str(intel_lab), "--seeds", "1",
+          "--workers", "1", "--quiet", "-o", "order_method=exact-dft", "--rows", str(rows)])
+    row = json.loads(rows.read_text())
+    assert row["sensors"] == 54 and row["deployment_sha256"]
+    assert json.loads(row["planner_options"])["order_method"] == "exact-dft"
+    main(["sweep", "--planner", "zcurve", "--sensors", "30", "--seeds", "1", "--workers", "1",
+          "--quiet", "--region", "0,0 40,0 40,40 0,40", "--rows", str(rows)])
+    assert json.loads(rows.read_text())["region_area_m2"] == pytest.approx(1600)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--planner", "nope"], "unknown planner 'nope'"),
+    (["--planner", "sedmag:bogus=1"], "bogus"),
+    (["--planner", "sedmag", "--drones", "2"], "series 'sedmag' (planner 'sedmag')"),
+    (["--sensors", "30", "--density", "0.01"], "not both"),
+    (["--figure", "x.jpg"], ".png, .pdf or .svg"),
+])
+def test_sweep_bad_input_is_one_line(tmp_path, args, message):
+    base = ["sweep", "--seeds", "1", "--workers", "1", "--quiet", "--region-size", "40"]
+    if "--sensors" not in args:
+        base += ["--sensors", "30"]
+    code, _, stderr = run_cli(*base, *args, cwd=tmp_path)
+    assert code != 0 and message in stderr and stderr.count("\n") == 1, stderr
+    assert "Traceback" not in stderr
+
+
+def test_sweep_figure_name_gives_its_format(tmp_path):
+    fig = tmp_path / "sweep.pdf"
+    main(["sweep", "--sensors", "30", "--seeds", "2", "--workers", "1", "--quiet",
+          "--region-size", "40", "--figure", str(fig)])
+    assert fig.read_bytes()[:5] == b"%PDF-"

@@ -1,23 +1,21 @@
-"""Monte Carlo sweeps: many missions, in parallel, reproducibly.
+"""Monte Carlo sweeps from Python: many missions, in parallel, reproducibly.
 
-A sweep is the product planners x sensor counts x seeds. Each mission is one task
-``(planner, options, sensors, seed)`` run by :func:`run_task` in a worker process; it
-depends on nothing but its arguments, so results are the same for any number of
-workers, and rows come back in task order. Same seed and sensor count give the same
-deployment for every planner, so planners are compared on the same fields.
+A thin layer over :mod:`sedmag.study` (the code path of ``sedmag sweep`` and ``sedmag
+reproduce``): tasks are :class:`~sedmag.study.tasks.MissionTask`, rows have the store's
+schema (:data:`~sedmag.study.tasks.ROW_SCHEMA`), and they run on the study executors
+(capped at the machine's cores). Same seed and sensor count give the same deployment
+for every planner, so planners are compared on the same fields. For a resumable run
+into a store, use :func:`sedmag.study.run_study`.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field, replace
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
-import numpy as np
-
-from sedmag.config import Scenario
+from sedmag.study.aggregate import RATIO_METRICS, group_rows, point_interval
+from sedmag.study.tasks import MissionTask, run_task
 
 __all__ = ["SweepTask", "sweep_tasks", "run_task", "run_sweep", "summarize", "markdown_table"]
 
@@ -33,107 +31,86 @@ SUMMARY_METRICS: dict[str, str] = {
     "latency_s": "latency (s)",
 }
 
-
-@dataclass(frozen=True)
-class SweepTask:
-    """One mission of a sweep."""
-
-    planner: str
-    sensors: int
-    seed: int
-    scenario: Scenario
-    options: dict[str, Any] = field(default_factory=dict)
+#: A sweep's task is a study's mission task.
+SweepTask = MissionTask
 
 
 def sweep_tasks(planners: Sequence[str], sensors: Sequence[int], seeds: Iterable[int], *,
-                scenario: Scenario | None = None,
-                options: dict[str, dict[str, Any]] | None = None) -> list[SweepTask]:
-    """The tasks of a sweep, in a fixed order: sensor count, then seed, then planner."""
-    base = scenario or Scenario()
+                scenario: Mapping[str, Any] | None = None,
+                options: Mapping[str, Mapping[str, Any]] | None = None) -> list[MissionTask]:
+    """The tasks of a sweep, in a fixed order: sensor count, then seed, then planner.
+
+    ``scenario`` holds scenario options in ``sedmag run``'s names (e.g. ``{"drones": 6,
+    "sigma": 3.0}``); ``options`` maps a planner name to its options.
+    """
     seeds = list(seeds)
-    return [SweepTask(p, n, s, replace(base, sensors=n), dict((options or {}).get(p, {})))
-            for n in sensors for s in seeds for p in planners]
+    out: list[MissionTask] = []
+    for n in sensors:
+        for s in seeds:
+            for p in planners:
+                out.append(MissionTask("sweep", len(out), p, p, dict((options or {}).get(p, {})),
+                                       {**(scenario or {}), "sensors": n}, s))
+    return out
 
 
-def run_task(task: SweepTask) -> dict[str, Any]:
-    """Run one task; returns its metrics row (``per_drone`` and ``scenario`` dropped,
-    ``planner_info`` flattened with a ``info.`` prefix)."""
-    from sedmag.planners import get_planner
-    from sedmag.simulator import run_mission
+def run_sweep(tasks: Sequence[MissionTask], *, workers: int = 2,
+              progress: bool = True, scheduler: str | None = None) -> list[dict[str, Any]]:
+    """Run ``tasks`` (1 worker: in this process) and return their rows in task order.
 
-    result = run_mission(task.scenario, get_planner(task.planner, **task.options),
-                         seed=task.seed)
-    row = result.metrics()
-    row.pop("per_drone")
-    row["density_per_m2"] = row.pop("scenario")["density_per_m2"]
-    for key, value in row.pop("planner_info").items():
-        if isinstance(value, (int, float, str, bool)) or value is None:
-            row[f"info.{key}"] = value
-    return row
-
-
-def run_sweep(tasks: Sequence[SweepTask], *, workers: int = 2,
-              progress: bool = True) -> list[dict[str, Any]]:
-    """Run ``tasks`` on ``workers`` processes (1: in this process), with a progress bar.
-
-    Returns the rows in task order.
+    Raises
+    ------
+    SedmagError
+        The first mission's user error (e.g. a single-drone planner with drones > 1).
     """
     from tqdm import tqdm
 
-    bar = tqdm(total=len(tasks), disable=not progress, unit="mission", leave=False)
-    rows: list[dict[str, Any]] = []
-    try:
-        if workers <= 1:
-            for task in tasks:
-                rows.append(run_task(task))
-                bar.update()
-        else:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                for row in pool.map(run_task, tasks, chunksize=1):
-                    rows.append(row)
-                    bar.update()
-    finally:
-        bar.close()
-    return rows
+    from sedmag.errors import SedmagError
+    from sedmag.study.executors import make_executor
+
+    rows: dict[str, dict[str, Any]] = {}
+    with tqdm(total=len(tasks), disable=not progress, unit="mission") as bar:
+        for status, tid, payload in make_executor(workers, scheduler).outcomes(
+                tasks, lambda: False):
+            if status != "ok":
+                raise SedmagError(payload) if status == "error" else RuntimeError(payload)
+            rows[tid] = payload
+            bar.update()
+    return [rows[t.task_id] for t in tasks]
 
 
-def _mean_ci(values: list[float]) -> tuple[float, float]:
-    """Mean and half-width of its 95 % confidence interval (normal approximation)."""
-    v = np.asarray([x for x in values if x is not None and math.isfinite(x)], dtype=float)
-    if v.size == 0:
-        return math.nan, math.nan
-    half = 1.96 * v.std(ddof=1) / math.sqrt(v.size) if v.size > 1 else 0.0
-    return float(v.mean()), float(half)
-
-
-def summarize(rows: Sequence[dict[str, Any]],
+def summarize(rows: Sequence[Mapping[str, Any]],
               metrics: Sequence[str] = tuple(SUMMARY_METRICS)) -> list[dict[str, Any]]:
-    """Mean and 95 % CI half-width of ``metrics`` per (planner, sensors) group."""
-    groups: dict[tuple[str, int], list[dict[str, Any]]] = {}
-    for row in rows:
-        groups.setdefault((row["planner"], row["sensors"]), []).append(row)
+    """Mean (pooled ratio for failure) and 95 % interval half-width (Student-t;
+    Clopper-Pearson for ratios, whose interval is not symmetric: ``_low``/``_high``
+    give its ends) of ``metrics`` per (planner, sensors) group."""
     out = []
-    for (planner, sensors), group in groups.items():
+    for (planner, sensors), group in group_rows(rows, ["planner", "sensors"]).items():
         entry: dict[str, Any] = {"planner": planner, "sensors": sensors, "runs": len(group),
                                  "density_per_m2": group[0]["density_per_m2"]}
         for m in metrics:
-            entry[m], entry[f"{m}_ci95"] = _mean_ci([r[m] for r in group])
+            iv = point_interval(group, m)
+            entry[m], entry[f"{m}_ci95"] = iv.estimate, iv.half_width
+            entry[f"{m}_low"], entry[f"{m}_high"] = iv.low, iv.high
         out.append(entry)
     return sorted(out, key=lambda e: (e["sensors"], e["planner"]))
 
 
-def markdown_table(summary: Sequence[dict[str, Any]],
+def markdown_table(summary: Sequence[Mapping[str, Any]],
                    metrics: Sequence[str] = tuple(SUMMARY_METRICS)) -> str:
-    """A markdown table of :func:`summarize`'s output: ``mean ± ci95`` per cell."""
+    """A markdown table of :func:`summarize`'s output: ``mean [low, high]`` per cell."""
     head = ["sensors", "density", "planner", "runs"] + [SUMMARY_METRICS.get(m, m)
                                                         for m in metrics]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for e in summary:
         cells = [str(e["sensors"]), f"{e['density_per_m2']:.3f}", e["planner"], str(e["runs"])]
         for m in metrics:
-            mean, half = e[m], e[f"{m}_ci95"]
-            digits = 4 if m in ("failure_ratio", "rmse_m", "crlb_rmse_m") else 1
-            cells.append("n/a" if not math.isfinite(mean) else
-                         f"{mean:.{digits}f} ± {half:.{digits}f}")
+            mean, low, high = e[m], e[f"{m}_low"], e[f"{m}_high"]
+            digits = 4 if m in (*RATIO_METRICS, "rmse_m", "crlb_rmse_m") else 1
+            if not math.isfinite(mean):
+                cells.append("n/a")
+            elif not math.isfinite(low):
+                cells.append(f"{mean:.{digits}f}")
+            else:
+                cells.append(f"{mean:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
