@@ -92,3 +92,26 @@ def test_unreachable_scheduler_is_one_clear_error(study_file, tmp_path):
     with pytest.raises(SedmagError, match="cannot connect"):
         run_study(study, tmp_path / "s", scheduler=f"tcp://127.0.0.1:{_free_port()}",
                   progress=False)
+
+
+@pytest.mark.slow
+def test_ctrl_c_on_a_local_cluster_stops_and_leaves_no_workers(study_file, tmp_path):
+    import signal
+    import uuid
+
+    from proc_helpers import journal_ids, start, wait_gone, wait_rows
+
+    marker = uuid.uuid4().hex
+    out = tmp_path / "out"
+    proc = start([str(study_file(seeds=6)), "--out", str(out), "--scheduler", "local"],
+                 marker, start_new_session=True)
+    wait_rows(out / "store", 2, seconds=120)
+    t0 = time.monotonic()
+    os.killpg(proc.pid, signal.SIGINT)
+    assert proc.wait(timeout=60) == 130
+    assert time.monotonic() - t0 < 10
+    stderr = proc.stderr.read()
+    assert "interrupted" in stderr and "Traceback" not in stderr
+    assert wait_gone(marker, 10)
+    ids = journal_ids(out / "store")
+    assert len(ids) == len(set(ids)) >= 2

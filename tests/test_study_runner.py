@@ -8,21 +8,15 @@ import json
 import os
 import random
 import signal
-import subprocess
-import sys
 import time
 import uuid
 
 import pytest
 
+from proc_helpers import journal_ids, start, wait_gone, wait_rows
 from sedmag.errors import SedmagError
 from sedmag.study import canonical_rows, load_study, run_study
 from sedmag.study.executors import cap_workers, make_executor
-
-
-def _journal_ids(store):
-    return [json.loads(line)["task_id"] for line in
-            (store / "missions.jsonl").read_text().splitlines()]
 
 
 def test_rerun_runs_only_the_missing_missions(study_file, tmp_path):
@@ -34,7 +28,7 @@ def test_rerun_runs_only_the_missing_missions(study_file, tmp_path):
     journal.write_text("".join(lines[:5]))  # as if killed after 5 missions
     second = run_study(study, tmp_path / "s", workers=1, progress=False)
     assert (second.previously_done, second.ran) == (5, 7)
-    assert sorted(_journal_ids(tmp_path / "s")) == sorted(r["task_id"] for r in first.rows)
+    assert sorted(journal_ids(tmp_path / "s")) == sorted(r["task_id"] for r in first.rows)
     assert canonical_rows(second.rows) == canonical_rows(first.rows)
     third = run_study(study, tmp_path / "s", workers=1, progress=False)
     assert third.ran == 0
@@ -66,7 +60,7 @@ def test_a_mission_error_names_the_series_and_keeps_finished_rows(study_file, tm
     message = str(info.value)
     assert "series 'SEDMAG x2' (planner 'sedmag')" in message and "single drone" in message
     assert "\n" not in message
-    assert len(_journal_ids(tmp_path / "s")) == 3  # the missions before it are kept
+    assert len(journal_ids(tmp_path / "s")) == 3  # the missions before it are kept
 
 
 def test_a_deployment_file_is_hashed_into_every_row(tmp_path, intel_lab):
@@ -81,49 +75,6 @@ def test_a_deployment_file_is_hashed_into_every_row(tmp_path, intel_lab):
     assert summary.rows[0]["sensors"] == 54
 
 
-def _start(args, marker, **kw):
-    env = {**os.environ, "SEDMAG_TEST_MARKER": marker}
-    return subprocess.Popen([sys.executable, "-m", "sedmag", "reproduce", *args, "--quiet"],
-                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, **kw)
-
-
-def _marked_processes(marker):
-    """Pids of live processes whose environment holds ``marker``."""
-    found = []
-    for pid in os.listdir("/proc"):
-        if not pid.isdigit():
-            continue
-        try:
-            with open(f"/proc/{pid}/environ", "rb") as fh:
-                if marker.encode() in fh.read():
-                    with open(f"/proc/{pid}/stat") as st:
-                        if st.read().split()[2] != "Z":
-                            found.append(int(pid))
-        except OSError:
-            continue
-    return found
-
-
-def _wait_gone(marker, seconds):
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
-        if not _marked_processes(marker):
-            return True
-        time.sleep(0.1)
-    return not _marked_processes(marker)
-
-
-def _wait_rows(store, count, seconds=60):
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
-        journal = store / "missions.jsonl"
-        if journal.exists() and journal.read_text().count("\n") >= count:
-            return
-        time.sleep(0.05)
-    raise AssertionError(f"fewer than {count} rows after {seconds} s")
-
-
 @pytest.mark.slow
 def test_sigkill_five_times_then_rerun_gives_every_mission_once(study_file, tmp_path):
     path = str(study_file(seeds=4))
@@ -134,18 +85,18 @@ def test_sigkill_five_times_then_rerun_gives_every_mission_once(study_file, tmp_
     kills = 0
     for _ in range(5):
         marker = uuid.uuid4().hex
-        proc = _start([path, "--out", str(out), "--workers", "2"], marker)
+        proc = start([path, "--out", str(out), "--workers", "2"], marker)
         time.sleep(rng.uniform(1.0, 3.0))
         if proc.poll() is None:
             proc.send_signal(signal.SIGKILL)
             kills += 1
         proc.wait(timeout=60)
-        assert _wait_gone(marker, 5), "a worker outlived its killed parent"
+        assert wait_gone(marker, 5), "a worker outlived its killed parent"
     assert kills >= 3  # the kills landed mid-run
     marker = uuid.uuid4().hex
-    proc = _start([path, "--out", str(out), "--workers", "2"], marker)
+    proc = start([path, "--out", str(out), "--workers", "2"], marker)
     assert proc.wait(timeout=300) == 0, proc.stderr.read()
-    ids = _journal_ids(out / "store")
+    ids = journal_ids(out / "store")
     assert len(ids) == len(set(ids)) == reference.total  # every mission exactly once
     rows = [json.loads(line) for line in (out / "store" / "missions.jsonl").read_text()
             .splitlines()]
@@ -157,9 +108,9 @@ def test_one_ctrl_c_stops_keeps_rows_and_leaves_no_workers(study_file, tmp_path)
     path = str(study_file(seeds=4))
     marker = uuid.uuid4().hex
     out = tmp_path / "out"
-    proc = _start([path, "--out", str(out), "--workers", "2"], marker,
+    proc = start([path, "--out", str(out), "--workers", "2"], marker,
                   start_new_session=True)
-    _wait_rows(out / "store", 2)
+    wait_rows(out / "store", 2)
     t0 = time.monotonic()
     os.killpg(proc.pid, signal.SIGINT)  # as a terminal does: the whole process group
     code = proc.wait(timeout=30)
@@ -168,8 +119,8 @@ def test_one_ctrl_c_stops_keeps_rows_and_leaves_no_workers(study_file, tmp_path)
     assert code == 130, stderr
     assert "interrupted" in stderr and "rerun the same command" in stderr
     assert "Traceback" not in stderr
-    assert _wait_gone(marker, 3), "worker processes left behind"
-    ids = _journal_ids(out / "store")
+    assert wait_gone(marker, 3), "worker processes left behind"
+    ids = journal_ids(out / "store")
     assert 2 <= len(ids) < 24 and len(ids) == len(set(ids))
     assert (out / "store" / "missions.parquet").exists()  # exported on the way out
 
@@ -204,14 +155,21 @@ def test_ctrl_c_interrupts_a_mission_running_in_this_process(study_file, tmp_pat
     marker = uuid.uuid4().hex
     out = tmp_path / "out"
     big = study_file(seeds=1, name="big.toml").read_text().replace(
-        "region_size = 50", "region_size = 300")  # ~1,400-2,200 sensors: seconds each
+        "region_size = 50", "region_size = 400")  # 2,560-3,840 sensors: 5-10 s each
     path = tmp_path / "big.toml"
     path.write_text(big)
-    proc = _start([str(path), "--out", str(out), "--workers", "1"], marker,
+    proc = start([str(path), "--out", str(out), "--workers", "1"], marker,
                   start_new_session=True)
-    time.sleep(4.0)  # inside the first mission
+    deadline = time.monotonic() + 60
+    while not (out / "store" / "manifest.json").exists():  # the store opens, then missions
+        assert time.monotonic() < deadline
+        time.sleep(0.05)
+    time.sleep(1.0)  # inside the first mission (several seconds long)
     t0 = time.monotonic()
     os.killpg(proc.pid, signal.SIGINT)
-    assert proc.wait(timeout=30) == 130
-    assert time.monotonic() - t0 < 2.0
-    assert "interrupted" in proc.stderr.read()
+    code = proc.wait(timeout=60)
+    elapsed = time.monotonic() - t0
+    stderr = proc.stderr.read()
+    assert code == 130 and "interrupted" in stderr, stderr
+    assert elapsed < 4.0, f"{elapsed:.1f} s: the mission was not interrupted"
+    assert not journal_ids(out / "store")

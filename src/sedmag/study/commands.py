@@ -27,8 +27,10 @@ _HEADERS = {"failure_ratio": "failure (%)", "rmse_m": "RMSE (m)", "crlb_rmse_m":
             "path_length_m": "path (m)", "energy_j": "energy (J)", "latency_s": "latency (s)"}
 
 
-def _interrupted(exc: Interrupted) -> None:
-    click.echo(f"sedmag: {exc}", err=True)
+def _interrupted(exc: Interrupted, *, resumable: bool = True) -> None:
+    message = str(exc) if resumable else \
+        "interrupted (the sweep's store was temporary: give --store DIR to resume)"
+    click.echo(f"sedmag: {message}", err=True)
     sys.exit(130)
 
 
@@ -75,6 +77,8 @@ def reproduce(study_name: str | None, list_: bool, out_dir: str | None, workers:
                                                   else []))
     rate = ""
     if report_only:
+        if not (out / "store" / "manifest.json").exists():
+            raise click.UsageError(f"--report-only: no store in {out}; run without it first")
         with Store.open(out / "store", study.definition()) as store:
             rows = store.sorted_rows()
         total = len(study.tasks())
@@ -260,7 +264,7 @@ def sweep(planners_: tuple[str, ...], planner_options: tuple[str, ...],
             summary = run_study(study, store_dir or tmp, workers=workers,
                                 scheduler=scheduler, restart=restart, progress=not quiet)
         except Interrupted as exc:
-            _interrupted(exc)
+            _interrupted(exc, resumable=store_dir is not None)
     rows = summary.rows
     keys = {"sensors": "sensors", "density": "density_per_m2", "drones": "drones",
             "sigma": "sigma_db", "min_beacons": "min_beacons"}

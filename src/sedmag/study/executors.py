@@ -183,8 +183,17 @@ class DaskExecutor:
         for name in ("distributed", "tornado"):
             logging.getLogger(name).setLevel(logging.ERROR)
         if self.address == "local":
-            self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
-                                         processes=True, dashboard_address=None)
+            # The cluster's processes inherit an ignored SIGINT (Python keeps it ignored
+            # at start-up): Ctrl-C is this process's to handle, not theirs.
+            main = threading.current_thread() is threading.main_thread()
+            previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+            try:
+                self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
+                                             processes=True, dashboard_address=None,
+                                             silence_logs=logging.ERROR)
+            finally:
+                if main:
+                    signal.signal(signal.SIGINT, previous)
             self._client = Client(self._cluster)
         else:
             try:
@@ -223,6 +232,7 @@ class DaskExecutor:
                     yield future.result()
                 if should_stop():
                     client.cancel(list(pending))
+                    self.abandon()  # our own LocalCluster's workers: no need to wait
                     raise Interrupted("stopped")
         finally:
             self.kill()
@@ -240,7 +250,7 @@ class DaskExecutor:
         this process does (an existing scheduler's workers belong to their user)."""
         cluster = self._cluster
         for proc in getattr(cluster, "workers", {}).values() if cluster else []:
-            pid = getattr(getattr(proc, "process", None), "pid", None)
+            pid = getattr(proc, "pid", None)  # a Nanny: its worker process
             if pid:
                 try:
                     os.kill(pid, signal.SIGKILL)

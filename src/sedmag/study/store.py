@@ -50,16 +50,27 @@ def provenance() -> dict[str, str | None]:
         v = version("sedmag")
     except PackageNotFoundError:
         from sedmag import __version__ as v
-    commit = None
-    here = Path(__file__).resolve().parent
+    return {"sedmag_version": v, "git_commit": _git_commit()}
+
+
+def _git_commit() -> str | None:
+    """HEAD of the checkout this package runs from (``-dirty`` if it has uncommitted
+    changes); ``None`` for an installed copy outside its repository."""
+    package = Path(__file__).resolve().parents[1]  # .../src/sedmag
     try:
-        out = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"],
-                             capture_output=True, text=True, timeout=5)
-        if out.returncode == 0:
-            commit = out.stdout.strip() or None
-    except (OSError, subprocess.SubprocessError):
-        pass
-    return {"sedmag_version": v, "git_commit": commit}
+        top = subprocess.run(["git", "-C", str(package), "rev-parse", "--show-toplevel",
+                              "HEAD"], capture_output=True, text=True, timeout=5)
+        if top.returncode != 0:
+            return None
+        root, commit = top.stdout.split()
+        if Path(root).resolve() / "src" / "sedmag" != package:
+            return None  # some other repository that happens to contain site-packages
+        dirty = subprocess.run(["git", "-C", root, "diff", "--quiet", "HEAD", "--", "src"],
+                               capture_output=True, timeout=10).returncode != 0
+    except (OSError, ValueError, subprocess.SubprocessError):
+        return None
+    return commit + ("-dirty" if dirty else "")
+
 
 
 class Store:
