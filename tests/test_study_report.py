@@ -69,6 +69,10 @@ def test_rerun_of_a_complete_store_runs_nothing_and_redraws(quick_report):
     proc = subprocess.run([sys.executable, "-m", "sedmag", "reproduce", "quick", "--out",
                            str(out), "--quiet"], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0 and "missions/s" not in proc.stdout
+    proc = subprocess.run([sys.executable, "-m", "sedmag", "reproduce", "quick", "--out",
+                           str(out), "--report-only"], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0 and "24 of 24 missions" in proc.stdout
 
 
 def test_a_changed_study_is_refused_for_an_existing_store(quick_report, tmp_path):

@@ -98,3 +98,18 @@ def test_canonical_rows_ignore_order_and_wall_time():
     b = [_row(1, wall_time_s=99.0), _row(0, planning_time_s=7.0)]
     assert canonical_rows(a) == canonical_rows(b)
     assert canonical_rows(a) != canonical_rows([_row(0), _row(1, rmse_m=0.0)])
+
+
+def test_rows_can_be_read_while_a_run_holds_the_store(tmp_path):
+    from sedmag.study.store import read_rows
+
+    with Store.open(tmp_path, DEFINITION) as store:
+        store.append(_row(1))
+        store.append(_row(0))
+        with open(tmp_path / "missions.jsonl", "a") as fh:
+            fh.write('{"task_id": "id9"')  # a line being written right now
+        assert [r["task_id"] for r in read_rows(tmp_path, DEFINITION)] == ["id0", "id1"]
+        with pytest.raises(StoreError, match="another definition"):
+            read_rows(tmp_path, {**DEFINITION, "seeds": [5]})
+    with pytest.raises(StoreError, match="no readable store"):
+        read_rows(tmp_path / "nothing", DEFINITION)

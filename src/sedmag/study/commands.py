@@ -50,7 +50,7 @@ def _interrupted(exc: Interrupted, *, resumable: bool = True) -> None:
 @click.option("--format", "formats", multiple=True, type=click.Choice(["pdf", "svg"]),
               help="Also write every figure in this format (repeatable).")
 @click.option("--report-only", is_flag=True, help="Redraw the report from the store, "
-              "running no missions.")
+              "running no missions (also while a run is appending to it).")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def reproduce(study_name: str | None, list_: bool, out_dir: str | None, workers: int,
               scheduler: str | None, restart: bool, formats: tuple[str, ...],
@@ -60,7 +60,7 @@ def reproduce(study_name: str | None, list_: bool, out_dir: str | None, workers:
     from sedmag.study.files import load_study, study_names
     from sedmag.study.report import build_report
     from sedmag.study.runner import run_study
-    from sedmag.study.store import Store, provenance
+    from sedmag.study.store import provenance, read_rows
 
     if list_:
         for name in study_names():
@@ -77,10 +77,7 @@ def reproduce(study_name: str | None, list_: bool, out_dir: str | None, workers:
                                                   else []))
     rate = ""
     if report_only:
-        if not (out / "store" / "manifest.json").exists():
-            raise click.UsageError(f"--report-only: no store in {out}; run without it first")
-        with Store.open(out / "store", study.definition()) as store:
-            rows = store.sorted_rows()
+        rows = read_rows(out / "store", study.definition())  # works while a run appends
         total = len(study.tasks())
     else:
         try:

@@ -104,12 +104,13 @@ def figure_markdown(study: Study, fig: FigureSpec, rows: Sequence[Mapping[str, A
     parts += ["### The paper's claim and ours", ""]
     if fig.claims:
         parts += ["| paper's claim | ours | verdict |", "|---|---|---|"]
-        for claim in fig.claims:
-            r = evaluate_claim(claim.text, claim.check, points, fig.x)
+        verdicts = [evaluate_claim(c.text, c.check, points, fig.x) for c in fig.claims]
+        for r in verdicts:
             parts.append(f"| {r.text} | {r.ours} | {r.verdict} |")
-        if study.docs:
-            parts += ["", f"Where ours differs, the reasons are discussed in "
-                          f"`{study.docs}` of the sedmag repository."]
+        if study.docs and any(r.verdict != "holds" for r in verdicts):
+            parts += ["", f"Where ours differs or is not checked automatically, the "
+                          f"reasons and our reading are in `{study.docs}` of the sedmag "
+                          f"repository."]
     else:
         parts.append("The paper states no claim for this figure.")
     paired = _paired_table(points, fig)

@@ -33,7 +33,7 @@ from typing import Any
 from sedmag.errors import SedmagError
 from sedmag.study.tasks import ROW_SCHEMA, WALL_TIME_FIELDS
 
-__all__ = ["Store", "StoreError", "provenance", "canonical_rows"]
+__all__ = ["Store", "StoreError", "canonical_rows", "provenance", "read_rows"]
 
 _ARROW_TYPES = {"str": "string", "int": "int64", "float": "float64", "bool": "bool"}
 
@@ -194,6 +194,28 @@ class Store:
         self.close()
 
 
+def read_rows(path: str | Path, definition: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The rows of the store at ``path`` in task order, read without taking its lock (a
+    run may be appending: a partial last line is ignored, not cut off).
+
+    Raises
+    ------
+    StoreError
+        If there is no store there or it holds another definition.
+    """
+    path = Path(path)
+    try:
+        manifest = json.loads((path / "manifest.json").read_text())
+    except (OSError, json.JSONDecodeError):
+        raise StoreError(f"no readable store in {path}") from None
+    text = json.dumps(definition, sort_keys=True, separators=(",", ":"))
+    if manifest.get("definition_sha256") != hashlib.sha256(text.encode()).hexdigest():
+        raise StoreError(f"store {path} holds another definition of study "
+                         f"{manifest.get('study')!r}")
+    rows = _read_journal(path / "missions.jsonl", repair=False)
+    return sorted(rows.values(), key=lambda r: r["task_index"])
+
+
 def _count_lines(path: Path) -> int:
     try:
         with open(path, "rb") as fh:
@@ -202,13 +224,14 @@ def _count_lines(path: Path) -> int:
         return 0
 
 
-def _read_journal(path: Path) -> dict[str, dict[str, Any]]:
-    """The journal's rows by task id; a torn last line (no newline) is cut off."""
+def _read_journal(path: Path, *, repair: bool = True) -> dict[str, dict[str, Any]]:
+    """The journal's rows by task id; a torn last line (no newline) is cut off (left in
+    place with ``repair=False``)."""
     if not path.exists():
         return {}
     data = path.read_bytes()
     end = data.rfind(b"\n") + 1
-    if end < len(data):  # killed mid-write: drop the partial line
+    if end < len(data) and repair:  # killed mid-write: drop the partial line
         with open(path, "r+b") as fh:
             fh.truncate(end)
     rows: dict[str, dict[str, Any]] = {}
