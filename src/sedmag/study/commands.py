@@ -11,7 +11,7 @@ import shlex
 import sys
 import tempfile
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import click
 
@@ -27,7 +27,7 @@ _HEADERS = {"failure_ratio": "failure (%)", "rmse_m": "RMSE (m)", "crlb_rmse_m":
             "path_length_m": "path (m)", "energy_j": "energy (J)", "latency_s": "latency (s)"}
 
 
-def _interrupted(exc: Interrupted, *, resumable: bool = True) -> None:
+def _interrupted(exc: Interrupted, *, resumable: bool = True) -> NoReturn:
     message = str(exc) if resumable else \
         "interrupted (the sweep's store was temporary: give --store DIR to resume)"
     click.echo(f"sedmag: {message}", err=True)

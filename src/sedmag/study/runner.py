@@ -82,7 +82,7 @@ def _sigint(executor: Executor) -> Iterator[threading.Event]:
     try:
         yield stop
     finally:
-        signal.signal(signal.SIGINT, previous)
+        signal.signal(signal.SIGINT, signal.SIG_DFL if previous is None else previous)
 
 
 def _describe(task: MissionTask) -> str:
@@ -133,7 +133,8 @@ def run_study(study: Study, store_dir: str | Path, *, workers: int = 2,
         try:
             with _sigint(executor) as stop:
                 try:
-                    for status, tid, payload in executor.outcomes(missing, stop.is_set):
+                    outcomes = executor.outcomes(missing, stop.is_set) if missing else ()
+                    for status, tid, payload in outcomes:
                         if status == "ok":
                             store.append(payload)
                             ran += 1
