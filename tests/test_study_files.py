@@ -130,3 +130,14 @@ def test_list_names_every_study():
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0
     assert [line.split("\t")[0] for line in proc.stdout.splitlines()] == study_names()
+
+
+def test_noise_study_missions_carry_their_sigma():
+    """One mission per sigma of the shipped noise study (240 sensors, SSEDMAG-reduced)."""
+    from sedmag.study.tasks import run_task
+
+    tasks = [t for t in load_study("noise").tasks() if t.seed == 0
+             and t.series == "SSEDMAG-reduced"]
+    assert len(tasks) == 4
+    sigmas = [run_task(t)["sigma_db"] for t in tasks]
+    assert sigmas == [0.5, 1.0, pytest.approx(3 ** 0.5), 3.0]
