@@ -132,7 +132,8 @@ def _worst(verdicts: list[str]) -> str:
     for prefix in ("differs", "inconclusive"):
         hits = [v for v in verdicts if v.startswith(prefix)]
         if hits:
-            return prefix + ": " + "; ".join(h.split(": ", 1)[1] for h in hits[:3])
+            more = f" (and {len(hits) - 3} more)" if len(hits) > 3 else ""
+            return prefix + ": " + "; ".join(h.split(": ", 1)[1] for h in hits[:3]) + more
     return "holds"
 
 
