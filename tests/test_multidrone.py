@@ -271,3 +271,17 @@ def test_full_localization_over_the_paper_densities(name, drones):
             r = run_mission(Scenario(sensors=sensors, drones=drones), get_planner(name),
                             seed=seed)
             assert r.localized_ratio == 1.0, (name, drones, sensors, seed)
+
+
+@pytest.mark.parametrize("name", DYNAMIC)
+def test_drones_left_without_sensors_do_not_hold_the_others(tmp_path, name):
+    """Four sensors, six drones: some drones find no root of their own. They must still
+    release the ground-station barriers (a deadlock here once stopped a whole sweep)."""
+    field = tmp_path / "four.txt"
+    field.write_text("1 45 45\n2 50 45\n3 55 45\n4 60 45\n")
+    r = run_mission(Scenario(deployment_file=str(field), drones=6,
+                             region=((0, 0), (100, 0), (100, 100), (0, 100))),
+                    get_planner(name), seed=0)
+    assert r.localized_ratio == 1.0
+    assert sum(d.sensors_assigned or 0 for d in r.per_drone) == 4
+    assert sum(d.sensors_assigned == 0 for d in r.per_drone) >= 2

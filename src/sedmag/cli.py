@@ -1,4 +1,5 @@
-"""Command line: ``sedmag run`` (one mission) and ``sedmag planners`` (SPEC section 7).
+"""Command line: ``sedmag run`` (one mission), ``sedmag planners`` (SPEC section 7), and
+``sedmag sweep`` / ``sedmag reproduce`` (from :mod:`sedmag.study.commands`).
 
 Built on click. The error contract: a user mistake (bad option, unreadable or malformed
 file, impossible scenario, unwritable output) ends with exactly one line on stderr,
@@ -340,68 +341,18 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         click.echo(_metrics_table(result()))
 
 
-@cli.command()
-@click.option("--planner", "planners_", multiple=True, default=("sedmag",), show_default=True,
-              help="Planner name (repeatable).")
-@click.option("--sensors", "sensor_counts", multiple=True, type=int,
-              default=(80, 160, 240, 320, 400, 480), show_default=True,
-              help="Sensor count (repeatable).")
-@click.option("--seeds", type=int, default=20, show_default=True,
-              help="Missions per point: seeds first-seed .. first-seed + seeds - 1.")
-@click.option("--first-seed", type=click.IntRange(min=0), default=0, show_default=True)
-@click.option("--drones", type=int, default=1, show_default=True, help="Drones per mission.")
-@click.option("--workers", type=int, default=2, show_default=True,
-              help="Worker processes (capped at the CPU cores available).")
-@click.option("--sigma", "sigma_db", type=float, default=math.sqrt(3), show_default="sqrt(3)")
-@click.option("--altitude", "altitude_m", type=float, default=1.0, show_default=True)
-@click.option("--reception", type=click.Choice(["measured", "disk"]), default="measured",
-              show_default=True,
-              help="Who hears a beacon: 'measured' RSS >= sensitivity, or the ideal 'disk'.")
-@click.option("--layout", type=click.Choice(["grown", "uniform", "clustered"]), default="grown",
-              show_default=True)
-@click.option("--rows", "rows_path", type=click.Path(), default=None,
-              help="Write every mission's metrics here as JSON lines.")
-@click.option("--figure", "figure_path", type=click.Path(), default=None,
-              help="Write the paper-style figures (metrics against density) as PNG here.")
-@click.option("--quiet", is_flag=True, help="No progress bar.")
-def sweep(planners_: tuple[str, ...], sensor_counts: tuple[int, ...], seeds: int,
-          first_seed: int, drones: int, workers: int, sigma_db: float, altitude_m: float,
-          reception: str, layout: str, rows_path: str | None, figure_path: str | None,
-          quiet: bool) -> None:
-    """Monte Carlo sweep over planners x sensor counts x seeds; prints a markdown table
-    of means with 95 % confidence half-widths."""
-    from sedmag.experiments import markdown_table, run_sweep, summarize, sweep_tasks
-
-    summary_box: list[list[dict[str, Any]]] = []
-    rows_box: list[list[dict[str, Any]]] = []
-    outputs = [Output(option, path, render, suffixes) for option, path, render, suffixes in (
-        ("--rows", rows_path, lambda: "".join(json.dumps(r) + "\n" for r in rows_box[0]), ()),
-        ("--figure", figure_path, lambda: _render_sweep(summary_box[0], list(planners_)),
-         FIGURE_SUFFIXES),
-    ) if path is not None]
-    _prepare_outputs(outputs, {})
-    workers = check_sweep_options(planners_, sensor_counts, seeds, first_seed, workers)
-    base = Scenario(layout=layout, drones=drones,
-                    radio=RadioConfig(sigma_db=sigma_db, reception=reception),
-                    drone=DroneConfig(altitude_m=altitude_m))
-    tasks = sweep_tasks(planners_, sensor_counts, range(first_seed, first_seed + seeds),
-                        scenario=base)
-    rows_box.append(run_sweep(tasks, workers=workers, progress=not quiet))
-    summary_box.append(summarize(rows_box[0]))
-    write_outputs(outputs)
-    click.echo(markdown_table(summary_box[0]))
-
-
 def check_sweep_options(planners_: tuple[str, ...], sensor_counts: tuple[int, ...],
-                        seeds: int, first_seed: int, workers: int) -> int:
+                        seeds: int, first_seed: int, workers: int, *,
+                        points: int | None = None) -> int:
     """Validate a sweep's grid before any mission runs; the worker count to use.
 
     Planner names, sensor counts (through :class:`~sedmag.config.Scenario`'s limits),
-    seeds, and the total size (:func:`~sedmag.experiments.check_sweep_size`); the worker
+    seeds, and the total size (:func:`~sedmag.study.executors.check_sweep_size`, over
+    ``points`` grid points per planner and seed, default the sensor counts); the worker
     count is capped at the available cores, with a :class:`Note` (printed on success)
     when it is.
     """
-    from sedmag.experiments import check_sweep_size, worker_count
+    from sedmag.study.executors import check_sweep_size, worker_count
 
     if seeds < 1:
         raise click.UsageError(f"--seeds {seeds}: must be >= 1")
@@ -413,7 +364,7 @@ def check_sweep_options(planners_: tuple[str, ...], sensor_counts: tuple[int, ..
         if n < 1:
             raise click.UsageError(f"--sensors {n}: must be >= 1")
         Scenario(sensors=n)
-    total = len(planners_) * len(sensor_counts) * seeds
+    total = len(planners_) * (len(sensor_counts) if points is None else points) * seeds
     check_sweep_size(total)
     count, note = worker_count(workers, total)
     if note:
@@ -443,11 +394,15 @@ def _render_plot(result: MissionResult) -> bytes:
     return _png(lambda fig: plot_mission(result, fig.add_subplot()), (8, 8))
 
 
-def _render_sweep(summary: list[dict[str, Any]], planners: list[str]) -> bytes:
-    from sedmag.plotting import plot_sweep
+def _add_study_commands() -> None:
+    """``sedmag reproduce`` and ``sedmag sweep`` live in :mod:`sedmag.study.commands`."""
+    from sedmag.study.commands import reproduce, sweep
 
-    return _png(lambda fig: plot_sweep(summary, axes=fig.subplots(2, 2).ravel(),
-                                       planners=planners), (12, 8.4))
+    cli.add_command(reproduce)
+    cli.add_command(sweep)
+
+
+_add_study_commands()
 
 
 class Interrupted(BaseException):

@@ -272,6 +272,8 @@ class _Ssedmag(_Sedmag):
             kept = np.ones(n, dtype=bool)
         root = yield from self.claim(heard, kept, self._balancer())
         if root is None or heard is None:
+            if self.drone.brief.drone_count > 1:
+                yield Post("ordered", None)  # nothing to fly: do not hold the others back
             return {"found_sensor": False, **info, **self.split_facts()}
         # a root is visited even if the reduction removed it; a removed sensor keeps >= 2
         # fixed neighbours, so the kept graph stays connected
