@@ -3,7 +3,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test test-slow lint bench golden clean
+.PHONY: run test test-slow lint bench golden mutate clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -15,7 +15,7 @@ run: $(STAMP)
 	$(VENV)/bin/sedmag run --planner sedmag --seed 0 --plot mission.png --json mission.json
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check src tests benchmarks examples
+	$(VENV)/bin/ruff check src tests benchmarks examples tools
 	$(VENV)/bin/mypy
 
 test: $(STAMP) lint
@@ -27,8 +27,15 @@ test-slow: $(STAMP)
 golden: $(STAMP)  # regenerate the golden metrics; explain the change in the commit
 	SEDMAG_REGEN_GOLDEN=1 $(PY) -m pytest -q tests/test_golden.py
 
+# Mutation testing of the core modules (docs/mutation.md): a seeded sample of MUTATE_SAMPLE
+# mutants per module (0: all), one worker; slow, so not part of `make test` or CI.
+MUTATE_SAMPLE ?= 40
+MUTATE_SEED ?= 8
+mutate: $(STAMP)
+	$(PY) tools/mutate.py --sample $(MUTATE_SAMPLE) --seed $(MUTATE_SEED) --max-children 1
+
 bench: $(STAMP)
 	$(PY) benchmarks/bench_planning.py
 
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) build *.egg-info mutants
