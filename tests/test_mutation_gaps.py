@@ -195,3 +195,86 @@ def test_the_mst_lower_bound_is_the_minimum_spanning_tree_weight():
     pts = np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0], [3.0, 4.0]])
     sub = np.linalg.norm(pts[:, None] - pts[None], axis=2)
     assert _mst_weight(sub) == pytest.approx(1.0 + 2.0 + 4.0)
+
+
+def test_reduction_indices_are_int64_even_when_empty():
+    """A path has only hinge sensors: nothing removed, nothing restored, and both index
+    arrays stay int64 so they can index, with and without the repair (kills
+    ``graph.x_graph_reduction__mutmut_35`` and ``_65``, the dtypes dropped, which makes
+    empty arrays float64)."""
+    from scipy.sparse import csr_matrix
+
+    from sedmag.graph import graph_reduction
+
+    path = csr_matrix(np.array([[0, 1, 0], [1, 0, 1], [0, 1, 0]], float))
+    for repair in (True, False):
+        red = graph_reduction(path, repair=repair)
+        assert red.removal_order.size == 0 and red.restored.size == 0
+        assert red.removal_order.dtype == np.int64 and red.restored.dtype == np.int64
+
+
+def test_the_two_slope_loss_at_exactly_8_m_is_the_free_space_value():
+    """The near (free-space) branch includes d = 8 m (kills
+    ``radio.x_path_loss_db__mutmut_30``, ``<=`` -> ``<``: the slopes differ by 0.24 dB
+    there)."""
+    from sedmag.radio import _FREE_SPACE_1M_DB, path_loss_db
+
+    two = RadioConfig(two_slope=True)
+    assert float(path_loss_db(8.0, two)) == pytest.approx(_FREE_SPACE_1M_DB + 20 * np.log10(8))
+
+
+def test_wsa_gives_up_at_the_launch_when_both_candidates_are_silent():
+    """The probe hears the target, then neither candidate does: the search fails with the
+    launch as position, not localized (kills ``wsa.x_wsa_search__mutmut_119``, an
+    argument dropped, and ``_121``, ``localized=True``)."""
+    from tests.test_visits import BRIEF
+
+    from sedmag.planners.base import DroneControl
+    from sedmag.planners.wsa import WsaOutcome, wsa_search
+    from sedmag.protocol import Arrived, Beacon, BeaconHeard, MoveTo
+
+    launch, d0 = (30.0, 30.0), 5.0
+    drone = DroneControl(BRIEF)
+    drone.position = launch
+    gen = wsa_search(drone, 0, launch, d0, np.random.default_rng(0))
+    moves, action = 0, next(gen)
+    with pytest.raises(StopIteration) as stop:
+        for _ in range(100):
+            if isinstance(action, MoveTo):
+                moves += 1
+                action = gen.send(Arrived((action.x, action.y)))
+            else:
+                assert isinstance(action, Beacon)
+                heard = moves == 1  # only the probe's beacon reaches the target
+                action = gen.send(BeaconHeard(
+                    drone.position, np.array([0] if heard else [], np.int64),
+                    np.array([6.0] if heard else []), np.zeros(0, np.int64)))
+    assert moves == 3  # probe, first candidate, second candidate
+    assert stop.value.value == WsaOutcome(False, launch, False)
+
+
+def test_wsa_gives_up_at_the_launch_when_both_probes_are_silent():
+    """Neither probe (nor the far-side retry) hears the target: failure at the launch
+    (kills ``wsa.x_wsa_search__mutmut_47``, ``found=None``, ``_49``, ``localized=None``,
+    and ``_54``, ``localized=True``)."""
+    from tests.test_visits import BRIEF
+
+    from sedmag.planners.base import DroneControl
+    from sedmag.planners.wsa import WsaOutcome, wsa_search
+    from sedmag.protocol import Arrived, BeaconHeard, MoveTo
+
+    launch = (30.0, 30.0)
+    drone = DroneControl(BRIEF)
+    drone.position = launch
+    gen = wsa_search(drone, 0, launch, 5.0, np.random.default_rng(0))
+    moves, action = 0, next(gen)
+    silent = BeaconHeard(launch, np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64))
+    with pytest.raises(StopIteration) as stop:
+        for _ in range(100):
+            if isinstance(action, MoveTo):
+                moves += 1
+                action = gen.send(Arrived((action.x, action.y)))
+            else:
+                action = gen.send(silent)
+    assert moves == 2
+    assert stop.value.value == WsaOutcome(False, launch, False)
