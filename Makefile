@@ -31,8 +31,9 @@ golden: $(STAMP)  # regenerate the golden metrics; explain the change in the com
 # mutants per module (0: all), one worker; slow, so not part of `make test` or CI.
 MUTATE_SAMPLE ?= 40
 MUTATE_SEED ?= 8
+MUTATE_ARGS ?=
 mutate: $(STAMP)
-	$(PY) tools/mutate.py --sample $(MUTATE_SAMPLE) --seed $(MUTATE_SEED) --max-children 1
+	$(PY) tools/mutate.py --sample $(MUTATE_SAMPLE) --seed $(MUTATE_SEED) --max-children 1 $(MUTATE_ARGS)
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_planning.py
