@@ -278,3 +278,32 @@ def test_wsa_gives_up_at_the_launch_when_both_probes_are_silent():
                 action = gen.send(silent)
     assert moves == 2
     assert stop.value.value == WsaOutcome(False, launch, False)
+
+
+def test_the_two_slope_inverse_at_the_reference_loss_is_8_m():
+    """The inverse's near branch includes the loss at 8 m (kills
+    ``radio.x__inverse_path_loss__mutmut_32``, ``<=`` -> ``<``)."""
+    from sedmag.radio import _FREE_SPACE_1M_DB, _inverse_path_loss
+
+    two = RadioConfig(two_slope=True)
+    loss_at_8 = _FREE_SPACE_1M_DB + 20 * np.log10(8.0)
+    assert float(_inverse_path_loss(loss_at_8, two)) == pytest.approx(8.0)
+
+
+class _ShortBeacon:
+    """A planner that beacons once with a 0.5 m range, then finishes."""
+
+    name = "short-beacon"
+
+    def plan(self, brief, rng):
+        from sedmag.protocol import Beacon
+
+        yield Beacon(0.5, None)
+        return {}
+
+
+def test_a_beacon_shorter_than_a_metre_is_a_valid_action(small_scenario):
+    """Ranges in (0, max] are valid (kills ``simulator.x__execute__mutmut_46``, which
+    refuses (0, 1] m)."""
+    r = run_mission(small_scenario, _ShortBeacon(), seed=0)
+    assert r.beacon_points == 1
