@@ -180,7 +180,8 @@ def test_sweep_compares_one_planner_under_two_option_sets(tmp_path, capsys):
 def test_sweep_takes_runs_options(tmp_path, intel_lab, capsys):
     rows = tmp_path / "rows.jsonl"
     main(["sweep", "--planner", "sedmag", "--deployment", str(intel_lab), "--seeds", "1",
-          "--workers", "1", "--quiet", "-o", "order_method=exact-dft", "--rows", str(rows)])
+          "--workers", "1", "--quiet", "-o", "order_method=exact-dft",
+          "-o", "exact_max_expansions=2000", "--rows", str(rows)])
     row = json.loads(rows.read_text())
     assert row["sensors"] == 54 and row["deployment_sha256"]
     assert json.loads(row["planner_options"])["order_method"] == "exact-dft"
