@@ -194,6 +194,13 @@ class Study:
         return out
 
 
+
+def _refuse_unknown(table: dict[str, Any], allowed: Sequence[str], where: str) -> None:
+    """One clear line for the first key of ``table`` that is not ``allowed``."""
+    for k in table:
+        if k not in allowed:
+            raise StudyError(f"{where} {k}: unknown key; use one of " + ", ".join(allowed))
+
 def study_names() -> list[str]:
     """Names of the studies shipped in the package (``sedmag reproduce --list``)."""
     root = resources.files("sedmag.study") / "studies"
@@ -229,10 +236,7 @@ def _table(data: Mapping[str, Any], key: str, where: str, allowed: Sequence[str]
     value = data.get(key, {})
     if not isinstance(value, dict):
         raise StudyError(f"{where}: [{key}]: expected a table")
-    for k in value:
-        if k not in allowed:
-            raise StudyError(f"{where}: [{key}] {k}: unknown key; use one of "
-                             + ", ".join(allowed))
+    _refuse_unknown(value, allowed, f"{where}: [{key}]")
     for k in required:
         if k not in value:
             raise StudyError(f"{where}: [{key}] {k}: missing")
@@ -323,10 +327,7 @@ def _parse_figures(raw: Any, source: str, study: Study) -> tuple[FigureSpec, ...
         where = f"{source}: [[figure]] #{i + 1}"
         if not isinstance(entry, dict):
             raise StudyError(f"{where}: expected a table")
-        for k in entry:
-            if k not in _FIGURE_KEYS:
-                raise StudyError(f"{where} {k}: unknown key; use one of "
-                                 + ", ".join(_FIGURE_KEYS))
+        _refuse_unknown(entry, _FIGURE_KEYS, where)
         fid = _typed(entry.get("id", f"figure{i + 1}"), (str,), f"{where} id", "a string")
         where = f"{source}: [[figure]] {fid}"
         x = _typed(entry.get("x", "density_per_m2"), (str,), f"{where} x", "a column name")
