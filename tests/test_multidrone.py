@@ -248,6 +248,23 @@ def test_balancing_moves_sensors_out_of_an_overloaded_cell():
     assert split.facts["moves"] and all(m[1] == 1 and m[2] == 0 for m in split.facts["moves"])
 
 
+def test_balancing_moves_a_cut_vertex_with_the_branch_it_holds():
+    """The slow cell's only boundary sensor (2) is a cut vertex: a dead-end branch
+    (30-39) hangs on it. Moving 2 alone would cut the branch off, so it moves with it."""
+    edges = [(0, 1), (1, 2)] + [(k, k + 1) for k in range(2, 29)] + [(2, 30)] + \
+        [(k, k + 1) for k in range(30, 39)]
+    i, j = np.array(edges).T
+    w = np.full(i.size, 8.0)
+    links = csr_matrix((np.r_[w, w], (np.r_[i, j], np.r_[j, i])), shape=(40, 40))
+    owner = np.ones(40, dtype=np.int64)
+    owner[[0, 1]] = 0
+    new, facts = balance_cells(links, owner, [0, 29], np.ones(40, bool), predictor="paper",
+                               range_m=R, speed_mps=2.0)
+    assert set(range(30, 40)) | {2} <= set(np.flatnonzero(new == 0).tolist())
+    assert max(facts["predicted_s"]) < max(facts["predicted_s_initial"])
+    assert cells_connected(links, new, np.ones(40, bool))
+
+
 # --- sectors -----------------------------------------------------------------------------
 
 @settings(max_examples=30, deadline=None)

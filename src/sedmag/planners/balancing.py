@@ -9,10 +9,14 @@ from the slowest cell to a faster neighbour:
 2. the source region ``SR`` is the slowest cell;
 3. end regions ``ER``: the cells linked to ``SR`` (a neighbour-table link between them),
    fastest first;
-4. a *boundary target* of ``SR`` towards ``ER`` is one with a link into ``ER``. Targets
-   are tried one at a time, farthest (graph metric) from ``SR``'s root first; one moves
-   iff ``SR`` stays connected without it, it is not ``SR``'s root, and the bottleneck
-   ``max(T_SR, T_ER)`` falls. ``ER`` stays connected because the target links into it;
+4. a *boundary target* of ``SR`` towards ``ER`` is one with a link into ``ER``. Boundary
+   targets are tried one at a time, farthest (graph metric) from ``SR``'s root first; one
+   moves, **with the part of ``SR`` that only it connects to the root** (nothing more when
+   it is not a cut vertex of ``SR``), iff it is not ``SR``'s root and the bottleneck
+   ``max(T_SR, T_ER)`` falls. Both cells stay connected: the group hangs on the target,
+   which links into ``ER``. (Moving single targets only, as an earlier version did,
+   stalls where the reduced graph is a tree: every remaining boundary target is a cut
+   vertex, and a slow cell keeps its load);
 5. ``T_SR`` and ``T_ER`` are recomputed after each move (the reduction is not: it is
    network-wide and fixed before the split);
 6. when no boundary target of ``SR`` helps any ``ER`` (each such ``ER`` is "helpless",
@@ -156,10 +160,10 @@ def balance_cells(links: csr_matrix, owner: np.ndarray, roots: list[int | None],
                 if [source, end] not in helpless:
                     helpless.append([source, end])
                 continue
-            v, t_source, t_end = move
-            owner[v] = end
+            group, t_source, t_end = move
+            owner[group] = end
             times[source], times[end] = t_source, t_end
-            moves.append([v, source, end])
+            moves.extend([int(v), source, end] for v in group)
             moved = True
             break
         if not moved:
@@ -174,25 +178,39 @@ def _helpful_move(links: csr_matrix, cell: np.ndarray, end_cell: np.ndarray,
                   crossing: np.ndarray, source: int, end: int,
                   root: int | None, times: dict[int, float],
                   predict: Callable[[int, np.ndarray], float]) -> tuple[
-                      int, float, float] | None:
+                      np.ndarray, float, float] | None:
     """The first boundary target of ``source`` towards ``end`` (farthest from the root
-    first) whose move keeps ``source`` connected and lowers the bottleneck."""
+    first) whose move, with the part of ``source`` it alone connects to the root, lowers
+    the bottleneck; returns the moved sensors and the two new times."""
     boundary = np.unique(rows[crossing & (owner[cols] == end)])
     if boundary.size == 0 or root is None:
         return None
     sub = links[cell][:, cell]
-    from_root = dijkstra(sub, directed=False, indices=int(np.searchsorted(cell, root)))
+    local_root = int(np.searchsorted(cell, root))
+    from_root = dijkstra(sub, directed=False, indices=local_root)
     local = np.searchsorted(cell, boundary)
     bottleneck = max(times[source], times[end])
     for k in np.argsort(-from_root[local], kind="stable").tolist():
         v = int(boundary[k])
         if v == root:
             continue
-        rest = np.delete(np.arange(cell.size), local[k])
-        if connected_components(sub[rest][:, rest], directed=False)[0] != 1:
-            continue
+        group = _hanging_group(sub, local[k], local_root)
+        rest = np.setdiff1d(np.arange(cell.size), group, assume_unique=True)
         t_source = predict(source, cell[rest])
-        t_end = predict(end, np.union1d(end_cell, [v]))
+        t_end = predict(end, np.union1d(end_cell, cell[group]))
         if max(t_source, t_end) < bottleneck - 1e-9:
-            return v, t_source, t_end
+            return cell[group], t_source, t_end
     return None
+
+
+def _hanging_group(sub: csr_matrix, v: int, root: int) -> np.ndarray:
+    """Local indices that leave the cell with boundary target ``v``: ``v`` and every part
+    of the cell that removing ``v`` cuts off from the root (empty parts when ``v`` is
+    not a cut vertex). The group is connected through ``v``, which links into the end
+    region, so both cells stay connected."""
+    keep = np.ones(sub.shape[0], dtype=bool)
+    keep[v] = False
+    rest = np.flatnonzero(keep)
+    _, labels = connected_components(sub[rest][:, rest], directed=False)
+    root_label = labels[np.searchsorted(rest, root)]
+    return np.sort(np.concatenate([[v], rest[labels != root_label]])).astype(np.int64)
