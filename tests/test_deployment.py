@@ -8,6 +8,7 @@ from sedmag.deployment import (
     clustered_positions,
     generate_deployment,
     grown_positions,
+    hotspot_positions,
     is_connected,
     load_deployment,
     uniform_positions,
@@ -22,7 +23,8 @@ L_SHAPE = make_region(((0, 0), (100, 0), (100, 40), (40, 40), (40, 100), (0, 100
 
 
 @pytest.mark.parametrize("draw", [uniform_positions, clustered_positions,
-                                  lambda n, reg, g: grown_positions(n, reg, g, range_m=R)])
+                                  lambda n, reg, g: grown_positions(n, reg, g, range_m=R),
+                                  lambda n, reg, g: hotspot_positions(n, reg, g, range_m=R)])
 @pytest.mark.parametrize("region", [SQUARE, L_SHAPE])
 def test_generators_place_n_points_inside_the_region(draw, region):
     pts = draw(300, region, np.random.default_rng(0))
@@ -34,6 +36,22 @@ def test_grown_fields_are_connected_even_at_the_lowest_paper_density():
     for seed in range(20):
         pts = grown_positions(80, SQUARE, np.random.default_rng(seed), range_m=R)
         assert is_connected(unit_disk_graph(pts, R))
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_a_hotspot_holds_half_the_sensors_in_an_eighth_of_the_area(seed):
+    """Half the field lies in a disc of radius 0.2 sqrt(area) = 20 m (found here as the
+    densest point's neighbourhood, so allowed 5 m of slack); the indices are shuffled
+    (the dense half is not first)."""
+    field = generate_deployment(240, SQUARE, "hotspot", R, np.random.default_rng(seed))
+    pts = field.positions
+    density = []
+    for k in range(240):  # the densest point's neighbourhood marks the spot
+        density.append(int((np.linalg.norm(pts - pts[k], axis=1) <= 20.0).sum()))
+    centre = pts[int(np.argmax(density))]
+    inside = np.linalg.norm(pts - centre, axis=1) <= 25.0
+    assert inside.sum() >= 120
+    assert inside[:120].sum() >= 40 and inside[120:].sum() >= 40  # shuffled
 
 
 def test_generate_is_deterministic_per_seed():
@@ -132,7 +150,7 @@ def test_a_csv_header_row_is_skipped(tmp_path):
         load_deployment(f, R)
 
 
-@pytest.mark.parametrize("layout", ["grown", "uniform", "clustered"])
+@pytest.mark.parametrize("layout", ["grown", "uniform", "clustered", "hotspot"])
 def test_generators_draw_only_from_the_generator_they_are_given(layout):
     """No global numpy.random: its state is untouched, and whatever it holds does not
     change the field; the same Generator state gives the same field, another seed

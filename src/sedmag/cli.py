@@ -29,7 +29,14 @@ import click
 from click.core import ParameterSource
 
 from sedmag.cli_faults import fault_fields, fault_options
-from sedmag.config import MAX_COORDINATE_M, DroneConfig, LocalizationConfig, RadioConfig, Scenario
+from sedmag.config import (
+    LAYOUTS,
+    MAX_COORDINATE_M,
+    DroneConfig,
+    LocalizationConfig,
+    RadioConfig,
+    Scenario,
+)
 from sedmag.energy import ENERGY_MODELS, RotaryWing
 from sedmag.errors import OutputError, SedmagError
 from sedmag.io.shipped import SHIPPED_DEPLOYMENTS, resolve_deployment
@@ -265,7 +272,7 @@ def _real_world_setup(rw: dict[str, Any], deployment: str | None, region: _Verti
 @click.option("--deployment", type=click.Path(dir_okay=False), default=None,
               help="Text/CSV file of 'id x y' rows (metres, '#' comments), or a shipped "
                    "deployment by name: intel-lab.")
-@click.option("--layout", type=click.Choice(["grown", "uniform", "clustered"]), default="grown",
+@click.option("--layout", type=click.Choice(list(LAYOUTS)), default="grown",
               show_default=True, help="Generator for random fields.")
 @click.option("--region-size", type=float, default=None,
               help="Side of the square region, m (default 100; for files: their bounding box).")

@@ -51,7 +51,7 @@ MAX_COORDINATE_M = 1e7
 MAX_SIGMA_DB = 20.0
 
 #: Field generators (see :mod:`sedmag.deployment`).
-LAYOUTS = ("grown", "uniform", "clustered")
+LAYOUTS = ("grown", "uniform", "clustered", "hotspot")
 
 #: The CC2420's highest output power, dBm: the default ceiling of the drone's power control.
 MAX_DRONE_POWER_DBM = 0.0
@@ -277,8 +277,8 @@ class Scenario:
         0.048); the count is then ``round(density * region area)``.
     region : polygon vertices, m. ``None``: the paper's 100 m x 100 m square for generated
         fields, the sensors' bounding box padded by one sensor range for loaded ones.
-    layout : ``"grown"`` (connected by construction; default), ``"uniform"`` or
-        ``"clustered"`` (see :mod:`sedmag.deployment`).
+    layout : ``"grown"`` (connected by construction; default), ``"uniform"``,
+        ``"clustered"`` or ``"hotspot"`` (see :mod:`sedmag.deployment`).
     deployment_file : a text/CSV file of ``id x y`` rows; overrides sensors and layout.
     drones : number of drones, one equal-area sector each, where each starts (static
         planners fly one route per sector; the dynamic ones split the sensors among the

@@ -1,4 +1,5 @@
-"""Sensor fields: regions, generators (uniform, clustered), file loading, connectivity.
+"""Sensor fields: regions, generators (grown, uniform, clustered, hotspot), file loading,
+connectivity.
 
 A :class:`Deployment` holds *true* positions. Only the simulator reads it; planners never
 receive one (see :mod:`sedmag.simulator`).
@@ -24,6 +25,14 @@ Layouts
     uniform in the region, one per ``cluster_size`` sensors (default 20); each sensor is
     a Gaussian offset (standard deviation ``cluster_spread_m``, default 8 m) from a
     centre chosen uniformly at random; offsets that leave the region are redrawn.
+``hotspot``
+    One dense spot in a sparse field (the paper's case for balancing, Sec. III-C, where
+    one drone's sector holds far more sensors than the others): half the sensors
+    (``HOTSPOT_SHARE``) are grown inside a disc of radius ``HOTSPOT_RADIUS_FRACTION``
+    times the square root of the region's area (0.2: 20 m in 100 m x 100 m, an eighth of
+    the area) about a centre uniform in the region, clipped to the region; the others
+    are grown over the whole region. The two sets are drawn in that order and shuffled,
+    so a sensor's index says nothing of where it lies.
 
 Every generator loop is bounded: the rejection loops give up after a fixed number of
 rounds, and the grown layout after a budget of random draws that is set from the
@@ -57,6 +66,7 @@ __all__ = [
     "Deployment",
     "uniform_positions",
     "clustered_positions",
+    "hotspot_positions",
     "grown_positions",
     "load_deployment",
     "checked_deployment",
@@ -76,6 +86,11 @@ MAX_FILE_BYTES = 64 * 2**20
 
 #: The largest number of random candidates the grown layout may draw (about a minute).
 MAX_GROWTH_DRAWS = 20_000_000
+
+#: The hotspot layout's share of sensors in its dense disc.
+HOTSPOT_SHARE = 0.5
+#: The hotspot disc's radius over the square root of the region's area.
+HOTSPOT_RADIUS_FRACTION = 0.2
 
 
 @dataclass(frozen=True, eq=False)
@@ -138,6 +153,21 @@ def clustered_positions(n: int, region: shapely.Polygon, rng: np.random.Generato
     raise DeploymentError(f"clustered layout: placed {out.shape[0]} of {n} sensors in "
                           f"{MAX_REJECTION_ROUNDS} rounds of redrawing offsets that left the "
                           f"region; use a wider region or the uniform layout")
+
+
+def hotspot_positions(n: int, region: shapely.Polygon, rng: np.random.Generator, *,
+                      range_m: float) -> np.ndarray:
+    """``n`` points (m) of the hotspot layout (see module notes)."""
+    centre = uniform_positions(1, region, rng)[0]
+    radius = HOTSPOT_RADIUS_FRACTION * math.sqrt(region.area)
+    disc = shapely.Point(centre).buffer(radius, quad_segs=32).intersection(region)
+    if disc.geom_type != "Polygon":  # a thin region cut the disc in parts: keep the first
+        disc = max(getattr(disc, "geoms", [disc]), key=lambda g: g.area)
+    dense = int(round(HOTSPOT_SHARE * n))
+    parts = [grown_positions(dense, disc, rng, range_m=range_m)] if dense else []
+    if n - dense:
+        parts.append(grown_positions(n - dense, region, rng, range_m=range_m))
+    return np.vstack(parts)[rng.permutation(n)]
 
 
 def growth_budget(n: int, area_m2: float, range_m: float) -> int:
@@ -285,7 +315,8 @@ def generate_deployment(n: int, region: shapely.Polygon, layout: str, range_m: f
     if n < 1:
         raise DeploymentError(f"sensors={n}: a deployment needs at least 1 sensor")
     draws = {"grown": lambda k, reg, g: grown_positions(k, reg, g, range_m=range_m),
-             "uniform": uniform_positions, "clustered": clustered_positions}
+             "uniform": uniform_positions, "clustered": clustered_positions,
+             "hotspot": lambda k, reg, g: hotspot_positions(k, reg, g, range_m=range_m)}
     draw = draws.get(layout)
     if draw is None:
         raise DeploymentError(f"layout={layout!r} is unknown; use one of {', '.join(draws)}")

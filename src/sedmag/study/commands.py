@@ -17,6 +17,7 @@ from typing import Any, NoReturn
 import click
 
 from sedmag.cli_faults import fault_options, fault_scenario_keys
+from sedmag.config import LAYOUTS
 from sedmag.errors import ConfigError
 from sedmag.study.executors import Interrupted
 
@@ -197,7 +198,7 @@ def _sweep_figure(rows: list[dict[str, Any]], labels: list[str], x: str, path: s
               help="Who hears a beacon: 'measured' RSS >= sensitivity, or the ideal 'disk'.")
 @click.option("--min-beacons", "min_beacons", multiple=True, type=int,
               help="Beacons a sensor needs before it localizes (repeatable; default 3).")
-@click.option("--layout", type=click.Choice(["grown", "uniform", "clustered"]), default="grown",
+@click.option("--layout", type=click.Choice(list(LAYOUTS)), default="grown",
               show_default=True)
 @click.option("--deployment", type=click.Path(dir_okay=False), default=None,
               help="Fly this deployment file ('id x y' rows) instead of random fields.")
