@@ -280,6 +280,26 @@ def test_a_stop_signal_ends_a_mission_with_one_line_and_no_file(tmp_path, start,
     assert os.listdir(tmp_path) == []
 
 
+def _importing_numpy(proc: subprocess.Popen[str]) -> None:
+    """Wait until the child maps numpy's compiled core: it is loading the CLI's
+    dependencies (1-2 CPU-s), long before the CLI's own signal handling exists."""
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        if "_multiarray_umath" in Path(f"/proc/{proc.pid}/maps").read_text():
+            return
+        time.sleep(0.005)
+    raise AssertionError("the child never imported numpy")
+
+
+def test_ctrl_c_while_the_command_loads_is_one_line_too(tmp_path, start):
+    proc = start(BIG_RUN, tmp_path)
+    _importing_numpy(proc)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=30)
+    assert (proc.returncode, stderr) == (130, "sedmag: aborted\n")
+    assert os.listdir(tmp_path) == []
+
+
 def test_second_sigint_exits_at_once(tmp_path, start):
     proc = start(BIG_RUN, tmp_path)
     _wait_busy(proc)

@@ -7,14 +7,51 @@ The front door is :func:`run_mission`::
     print(result.metrics())
 """
 
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from sedmag._version import __version__
-from sedmag.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
-from sedmag.deployment import Deployment, generate_deployment, load_deployment
-from sedmag.errors import ConfigError, DeploymentError, PlannerError, SedmagError
-from sedmag.planners import get_planner, planner_names
-from sedmag.protocol import MissionBrief, Planner
-from sedmag.results import DroneStats, MissionResult
-from sedmag.simulator import build_deployment, run_mission
+
+if TYPE_CHECKING:
+    from sedmag.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
+    from sedmag.deployment import Deployment, generate_deployment, load_deployment
+    from sedmag.errors import ConfigError, DeploymentError, PlannerError, SedmagError
+    from sedmag.planners import get_planner, planner_names
+    from sedmag.protocol import MissionBrief, Planner
+    from sedmag.results import DroneStats, MissionResult
+    from sedmag.simulator import build_deployment, run_mission
+
+# The names below are imported on first use (PEP 562), so that ``import sedmag`` (and the
+# ``sedmag`` command's first line of Python) costs milliseconds, not the second or two of
+# numpy, scipy, numba and shapely: the command can install its Ctrl-C handling first.
+_HOME = {
+    "DroneConfig": "sedmag.config", "LocalizationConfig": "sedmag.config",
+    "RadioConfig": "sedmag.config", "Scenario": "sedmag.config",
+    "Deployment": "sedmag.deployment", "generate_deployment": "sedmag.deployment",
+    "load_deployment": "sedmag.deployment",
+    "ConfigError": "sedmag.errors", "DeploymentError": "sedmag.errors",
+    "PlannerError": "sedmag.errors", "SedmagError": "sedmag.errors",
+    "get_planner": "sedmag.planners", "planner_names": "sedmag.planners",
+    "MissionBrief": "sedmag.protocol", "Planner": "sedmag.protocol",
+    "DroneStats": "sedmag.results", "MissionResult": "sedmag.results",
+    "build_deployment": "sedmag.simulator", "run_mission": "sedmag.simulator",
+}
+
+
+def __getattr__(name: str) -> Any:
+    home = _HOME.get(name)
+    if home is None:
+        raise AttributeError(f"module 'sedmag' has no attribute {name!r}")
+    value = getattr(importlib.import_module(home), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_HOME))
+
 
 __all__ = [
     "ConfigError",

@@ -1,5 +1,5 @@
 """``python -m sedmag`` is the ``sedmag`` command."""
 
-from sedmag.cli import main
+from sedmag._entry import main
 
 main()
