@@ -64,3 +64,16 @@ def test_paper_defaults_twenty_seeds() -> None:
             reduced = run_mission(Scenario(sensors=n), get_planner("ssedmag-reduced"), seed=seed)
             assert smart.localized_ratio == 1.0 and reduced.localized_ratio == 1.0
             assert smart.path_length_m <= base.path_length_m
+
+
+def test_a_two_beacon_fix_that_proved_wrong_is_not_tried_again() -> None:
+    """Found by the balancing benchmark (clustered field, seed 1042): a sensor heard two
+    beacons 2 m apart whose circles missed each other (noise), so the fix lay on their
+    line, 18 m from the sensor. The drone flew there, beaconed, believed the fix, and
+    the sweep repeated that 20 times: every beacon from that line, so the sensor never
+    localized (479 of 480). A fix heard from farther than the sensor range is now
+    dropped and its pair of waypoints never used again for that sensor."""
+    r = run_mission(Scenario(sensors=480, drones=6, layout="clustered"),
+                    get_planner("ssedmag-reduced"), seed=1042)
+    assert r.localized_ratio == 1.0
+    assert sum(d.get("final_sweep_visits", 0) for d in r.planner_info["drones"]) < 30

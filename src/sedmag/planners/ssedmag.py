@@ -273,6 +273,8 @@ class _Ssedmag(_Sedmag):
         self.served = np.zeros(0, dtype=bool)
         self.searched = np.zeros(0, dtype=bool)  # targets the drone reached by search
         self.fixes_tried: set[int] = set()  # targets reached at their log fixes (sweep)
+        # target -> waypoint pairs whose two-beacon fix proved wrong (see _two_beacon)
+        self.failed_pairs: dict[int, set[tuple[float, ...]]] = {}
         # sensor -> ((id, length of its log, trust factor), log, verdict): see _geometry_ok
         self._geometry_cache: dict[int, tuple[tuple[int, int, float], list[Any], bool]] = {}
 
@@ -648,8 +650,10 @@ class _Ssedmag(_Sedmag):
         if len(entries) < 2:
             return None
         first = entries[0]
+        failed = self.failed_pairs.get(target, set())
         for e in entries[1:]:
-            if math.dist(first[:2], e[:2]) >= self.options.min_baseline_m:
+            if math.dist(first[:2], e[:2]) >= self.options.min_baseline_m \
+                    and (*first[:2], *e[:2]) not in failed:
                 return first, e
         return None
 
@@ -672,7 +676,9 @@ class _Ssedmag(_Sedmag):
         a, b = circle_candidates(one[:2], one[2], two[:2], two[2])
         gap = float(np.linalg.norm(a - b))
         if gap <= self.options.merge_m:
-            yield from self._visit_candidate(target, (a + b) / 2.0, gap)
+            d = yield from self._visit_candidate(target, (a + b) / 2.0, gap)
+            if self._fix_failed(target, d, one, two):
+                return None
             yield from self._settle(target, (a + b) / 2.0)
             return None
         ok_a, ok_b = self._plausible(target, a), self._plausible(target, b)
@@ -687,9 +693,24 @@ class _Ssedmag(_Sedmag):
                 chosen = self.belief[target].copy()  # its own estimate beats candidate b
             else:
                 chosen = b
-            yield from self._visit_candidate(target, chosen, gap)
+            d_second = yield from self._visit_candidate(target, chosen, gap)
+            if self._fix_failed(target, d_second, one, two):
+                return None
         yield from self._settle(target, chosen)
         return None
+
+    def _fix_failed(self, target: int, d: float | None, one: tuple[float, float, float],
+                    two: tuple[float, float, float]) -> bool:
+        """Whether the two-beacon fix from waypoints ``one`` and ``two`` proved wrong: the
+        target is still unlocalized and heard the drone's last beacon at the fix from
+        farther than the sensor range (or not at all). The pair is then never used for
+        this target again, and nothing is believed of it, so that it is searched afresh
+        (a fix from circles that miss each other lies on the waypoints' line, and
+        beaconing there again and again only adds collinear beacons)."""
+        if self.localized[target] or (d is not None and d <= self.drone.ground_sensor_range_m):
+            return False
+        self.failed_pairs.setdefault(target, set()).add((*one[:2], *two[:2]))
+        return True
 
     def _visit_candidate(self, target: int, point: np.ndarray, gap: float, *,
                          last: bool = True) -> Generator[Action, Observation, float | None]:
