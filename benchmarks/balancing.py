@@ -3,7 +3,7 @@ ssedmag-reduced-balanced with either predictor, 6 drones, on paired fields, and 
 each predictor foresees the simulated per-drone time. Writes a markdown report to
 stdout and the Fig. 12-like figure. Run:
 
-    .venv/bin/python benchmarks/balancing.py --seeds 1000-1019 --figure docs/figures/fig12.png
+    .venv/bin/python benchmarks/balancing.py --seeds 1000-1039 --figure docs/figures/fig12.png
 """
 
 from __future__ import annotations
@@ -72,6 +72,20 @@ def report(rows: list[dict], out) -> None:
                           f"{int((lat < base).sum())}/{len(seeds)}"]
             cells.append(f"{localized:.3f}")
             out.write("| " + " | ".join(cells) + " |\n")
+    out.write("\nPooled over the densities (every paired field of the layout):\n\n"
+              "| layout | fields | gain, paper | wins | gain, tour | wins |\n"
+              "|---|---|---|---|---|---|\n")
+    for layout in layouts:
+        base = np.array([by[("unbalanced", layout, n, s)]["latency_s"]
+                         for n in counts for s in seeds])
+        cells = [layout, str(base.size)]
+        for variant in ("paper", "tour"):
+            lat = np.array([by[(variant, layout, n, s)]["latency_s"]
+                            for n in counts for s in seeds])
+            gain, half = _ci(1.0 - lat / base)
+            cells += [f"{100 * gain:.1f} ± {100 * half:.1f} %",
+                      f"{int((lat < base).sum())}/{base.size}"]
+        out.write("| " + " | ".join(cells) + " |\n")
     out.write("\nPredictors against the simulated per-drone time (latency less ground-"
               "station waits), after balancing: mean |predicted - simulated| / simulated "
               "and Pearson r over all drones.\n\n| layout | sensors | paper: error | "
@@ -134,7 +148,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", default="1000-1009")
     parser.add_argument("--sensors", default="80,160,240,320,400,480")
-    parser.add_argument("--layouts", default="grown,clustered")
+    parser.add_argument("--layouts", default="grown,clustered,hotspot")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--figure", default=None)
     parser.add_argument("--rows", default=None, help="write the rows (JSON) here")
