@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from sedmag import Scenario, get_planner, run_mission
+from sedmag import RadioConfig, Scenario, get_planner, run_mission
 from sedmag.protocol import Beacon, BeaconHeard, MissionBrief, MoveTo, Observation
 from sedmag.radio import ground_to_slant
 
@@ -161,14 +161,17 @@ def test_removed_sensors_whose_estimate_contradicts_their_table_are_swept() -> N
     error; without the check the sweep leaves them."""
     scenario = Scenario(sensors=240)
     checked_rmse, unchecked_rmse = [], []
+    checked_sweeps, unchecked_sweeps = 0, 0
     for seed in (0, 2, 3, 5):
         checked = run_mission(scenario, get_planner("ssedmag-reduced"), seed=seed)
         unchecked = run_mission(scenario, get_planner("ssedmag-reduced", removed_margin_m=None),
                                 seed=seed)
-        assert (checked.planner_info["final_sweep_visits"]
-                > unchecked.planner_info["final_sweep_visits"])
+        # the geometry beacons (removed_dop_m) fix some of them first: count over seeds
+        checked_sweeps += checked.planner_info["final_sweep_visits"]
+        unchecked_sweeps += unchecked.planner_info["final_sweep_visits"]
         checked_rmse.append(checked.rmse_m)
         unchecked_rmse.append(unchecked.rmse_m)
+    assert checked_sweeps > unchecked_sweeps
     assert np.mean(checked_rmse) < np.mean(unchecked_rmse)
 
 
@@ -203,3 +206,55 @@ def test_a_sensor_that_heard_only_beacons_on_one_line_is_reached_at_its_mirror_f
                         region=((0, 0), (100, 0), (100, 100), (0, 100)))
     result = run_mission(scenario, get_planner("ssedmag"), seed=98)
     assert result.localized_ratio == 1.0
+
+
+def test_aimed_probes_reach_fewer_sensors() -> None:
+    """aim_probe: the probe covers only the plausible arc of the circle where the target
+    can be (the test of Fig. 2), so probes reach fewer sensors than WSA's ``2 d0`` at a
+    random bearing, and the mission still localizes everyone."""
+    aimed, plain = 0.0, 0.0
+    for seed in (0, 1, 2):
+        a = run_mission(SCENARIO, get_planner("ssedmag-reduced"), seed=seed)
+        aimed += a.beacons_per_sensor_by_range["probe"]
+        assert a.localized_ratio == 1.0
+        plain += run_mission(SCENARIO, get_planner("ssedmag-reduced", aim_probe=False),
+                             seed=seed).beacons_per_sensor_by_range["probe"]
+    assert aimed < 0.8 * plain
+
+
+def test_aimed_launches_save_repeats() -> None:
+    """aim_launch: a launch beacon sent towards the plausible part of the ring about the
+    parent is heard without a repeat more often, so fewer receptions come from repeats
+    at higher power (the ``ramp`` class)."""
+    aimed, plain, used = 0.0, 0.0, 0
+    for seed in (0, 1, 2, 3):
+        a = run_mission(SCENARIO, get_planner("ssedmag-reduced"), seed=seed)
+        p = run_mission(SCENARIO, get_planner("ssedmag-reduced", aim_launch=False), seed=seed)
+        aimed += a.beacons_per_sensor_by_range["ramp"]
+        plain += p.beacons_per_sensor_by_range["ramp"]
+        used += a.planner_info["targets_aimed_launch"]
+        assert p.planner_info["targets_aimed_launch"] == 0
+        assert a.localized_ratio == 1.0
+    assert used > 0
+    assert aimed < plain
+
+
+def test_removed_sensors_with_poor_geometry_get_one_beacon_and_a_better_fix() -> None:
+    """removed_dop_m: a removed sensor whose held beacons fix its estimate poorly gets one
+    base-range beacon beside it; that lowers the error of the reduced variant (issue 9:
+    under 0.3 m at sigma 0.5 dB), and without the rule no such beacon is sent."""
+    scenario = Scenario(sensors=240, radio=RadioConfig(sigma_db=0.5))
+    base = _base_range(scenario)
+    with_rule, without = [], []
+    for seed in (0, 1, 2, 3):
+        rec = Recording(get_planner("ssedmag-reduced"))  # its beacons stay at base range
+        ruled = run_mission(scenario, rec, seed=seed)
+        info = ruled.planner_info
+        assert info["targets_geometry_beacons"] > 0
+        assert _wide_beacons_without_silence(rec.log[0], base) == 0
+        plain = run_mission(scenario, get_planner("ssedmag-reduced", removed_dop_m=None),
+                            seed=seed)
+        assert plain.planner_info["targets_geometry_beacons"] == 0
+        with_rule.append(ruled.rmse_m)
+        without.append(plain.rmse_m)
+    assert np.mean(with_rule) < 0.9 * np.mean(without)

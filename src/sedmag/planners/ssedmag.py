@@ -199,6 +199,23 @@ class SsedmagPlanner(SedmagPlanner):
         not trusted once all its fixed neighbours are reached, and in the final sweep.
         Default False, as the paper: removed sensors are not targeted; they localize
         from the beacons they overhear, and only those still unlocalized are swept.
+    aim_probe : aim the WSA probe (default True): when the test of Fig. 2 rules out part
+        of the circle of radius ``d0`` about the launch point where the target can be,
+        the probe goes to the middle of the widest plausible arc and its range covers
+        every plausible point (at most the paper's ``2 d0``, which still "guarantees ST
+        coverage" of where the target can be). False: WSA's random bearing at ``2 d0``.
+    aim_launch : aim the launch beacon (default True): when the test rules out part of the
+        ring about the parent where the target can be, the launch beacon (base range) is
+        sent from a point between the parent and the plausible part, so that the target
+        hears it without a repeat and ``d0`` is short; if the target is silent there, the
+        drone launches from the parent as before. False: always from the parent.
+    removed_dop_m : reduced variant: once all fixed neighbours of a localized removed
+        sensor are reached (or in the final sweep), the drone predicts the error of its
+        estimate from the waypoints of the beacons it holds (the Cramer-Rao bound of the
+        sensor's log-range fit at its estimate, m per dB of shadowing sigma); above this,
+        one base-range beacon ``dop_offset_m`` from the estimate along the worst-fixed
+        direction. None: removed sensors get no such beacon.
+    dop_offset_m : distance of that beacon from the sensor's estimate, m.
     """
 
     name: str = "ssedmag"
@@ -215,12 +232,18 @@ class SsedmagPlanner(SedmagPlanner):
     repeat_sigmas: float = 2.0
     removed_margin_m: float | None = 2.0
     serve_removed: bool = False
+    aim_probe: bool = True
+    aim_launch: bool = True
+    removed_dop_m: float | None = 0.75
+    dop_offset_m: float = 2.5
 
     limits: ClassVar[dict[str, Limit]] = {
         "balance": OneOf(("none", *PREDICTORS)),
         "beacon_ranges": OneOf(("paper", "ramp")),
         "repeat_sigmas": Interval(0, 20, closed="right"),
         "removed_margin_m": Interval(0, 100, unit="m"),
+        "removed_dop_m": Interval(0, 100, unit="m"),
+        "dop_offset_m": Interval(0, 100, unit="m"),
         "trust_range_factor": Interval(0, 100, closed="right"),
         "removed_trust_range_factor": Interval(0, 100, closed="right"),
         "margin_m": Interval(0, 100, unit="m"),
@@ -266,12 +289,14 @@ class _Ssedmag(_Sedmag):
         self.localized = np.zeros(0, dtype=bool)
         self.stale = np.zeros(0, dtype=bool)
         self.counts = {"indirect": 0, "two_beacon": 0, "wsa": 0, "second_candidate": 0,
-                       "served_removed": 0}
+                       "served_removed": 0,
+                       "geometry_beacons": 0, "aimed_launch": 0}
         self.kept = np.zeros(0, dtype=bool)
         self.anchor = np.zeros(0, dtype=bool)  # positions the drone relies on
         self.pending = np.zeros(0, dtype=np.int64)
         self.served = np.zeros(0, dtype=bool)
         self.searched = np.zeros(0, dtype=bool)  # targets the drone reached by search
+        self.dop_checked = np.zeros(0, dtype=bool)  # removed sensors whose geometry was judged
         self.fixes_tried: set[int] = set()  # targets reached at their log fixes (sweep)
         # sensor -> ((id, length of its log, trust factor), log, verdict): see _geometry_ok
         self._geometry_cache: dict[int, tuple[tuple[int, int, float], list[Any], bool]] = {}
@@ -328,6 +353,7 @@ class _Ssedmag(_Sedmag):
         self.stale = np.zeros(n, dtype=bool)
         self.anchor = np.zeros(n, dtype=bool)
         self.searched = np.zeros(n, dtype=bool)
+        self.dop_checked = np.zeros(n, dtype=bool)
         self.mine = np.arange(n)
         heard = yield from self._first_contact()
         info: dict[str, Any] = {}
@@ -403,17 +429,67 @@ class _Ssedmag(_Sedmag):
     def _reached(self, target: int) -> Step:
         """After a fixed sensor is reached: serve each removed neighbour whose fixed
         neighbours have all been reached and whose estimate is still untrusted."""
-        if not (self.options.reduced and self.options.serve_removed):
+        dop = self.options.removed_dop_m
+        if not (self.options.reduced and (self.options.serve_removed or dop is not None)):
             return None
         for u in self.tables.neighbours(target).tolist():
             self.pending[u] -= 1
             if self.kept[u] or self.pending[u] > 0 or not self.served[u]:
                 continue
             yield from self._refresh()
-            if not self._trusted(u):
-                self.counts["served_removed"] += 1
-                yield from self.reach(u)
+            if self.options.serve_removed:
+                if not self._trusted(u):
+                    self.counts["served_removed"] += 1
+                    yield from self.reach(u)
+            elif self.localized[u]:
+                yield from self._check_geometry(u)
         return None
+
+    def _check_geometry(self, u: int) -> Step:
+        """Once per removed sensor ``u`` (``removed_dop_m``): when its logged beacons fix
+        its estimate poorly in some direction (:meth:`_weak_axis`), beacon once at base
+        range ``dop_offset_m`` from the estimate along that direction."""
+        limit = self.options.removed_dop_m
+        if limit is None or self.dop_checked[u]:
+            return None
+        self.dop_checked[u] = True
+        weak = self._weak_axis(u, limit)
+        if weak is None:
+            return None
+        self.counts["geometry_beacons"] += 1
+        yield from self.drone.move(self._offset_point(u, weak), u)
+        yield from self.drone.beacon(self.drone.range_covering(0.0), u)
+        yield from self._refresh()
+        return None
+
+    def _weak_axis(self, u: int, limit_m: float) -> np.ndarray | None:
+        """The direction (unit vector) in which sensor ``u``'s logged beacons fix its
+        estimate worst, when the predicted error there exceeds ``limit_m`` m per dB of
+        shadowing sigma; else None. The prediction is the Cramer-Rao bound of the
+        log-range fit the sensor solves (:mod:`sedmag.localization`), from the waypoints
+        and altitude the drone knows, evaluated at the sensor's reported estimate."""
+        log = self.log[u]
+        p = self.belief[u]
+        if len(log) < 2 or np.isnan(p[0]):
+            return None
+        w = np.asarray([e[:2] for e in log])
+        h = self.drone.altitude_m
+        diff = p[None, :] - w
+        d2 = np.sum(diff * diff, axis=1) + h * h
+        g = diff / d2[:, None]
+        info = g.T @ g
+        vals, vecs = np.linalg.eigh(info)
+        per_db = math.log(10.0) / (10.0 * self.drone.brief.radio.exponent)
+        worst = math.inf if vals[0] <= 1e-12 else per_db * math.sqrt(float(np.sum(1.0 / vals)))
+        return vecs[:, 0] if worst > limit_m else None
+
+    def _offset_point(self, u: int, axis: np.ndarray) -> np.ndarray:
+        """The point ``dop_offset_m`` from ``u``'s estimate along ``axis``, on the side
+        nearer the drone."""
+        p = self.belief[u]
+        here = np.asarray(self.drone.position)
+        a, b = p + self.options.dop_offset_m * axis, p - self.options.dop_offset_m * axis
+        return a if np.linalg.norm(a - here) <= np.linalg.norm(b - here) else b
 
     def reach(self, target: int) -> Generator[Action, Observation, bool]:
         """Reach ``target`` with the Smart WSA (see the module docstring)."""
@@ -425,6 +501,15 @@ class _Ssedmag(_Sedmag):
             return False
         parent_pos, link = parent
         launch, d0 = self._reusable_launch(target, parent_pos)
+        if d0 is None and self.options.aim_launch:
+            point = self._aimed_launch(target, parent_pos, link)
+            if point is not None:
+                yield from self.drone.move(point, target)
+                heard = yield from self.drone.beacon(self.drone.range_covering(0.0), target)
+                d0 = heard.distance_of(target)
+                if d0 is not None:
+                    self.counts["aimed_launch"] += 1
+                    launch = self.drone.position
         if d0 is None:
             yield from self.drone.move(parent_pos, target)
             d0 = yield from self._ask(target, self._launch_ground_m(link))
@@ -453,14 +538,19 @@ class _Ssedmag(_Sedmag):
         self.counts["wsa"] += 1
         radius = max(d0, self.options.min_baseline_m)
         theta = float(self.rng.uniform(0.0, 2.0 * math.pi))
+        cover = d0 + radius
+        aim = self._aim_probe(target, launch, d0, radius) if self.options.aim_probe else None
+        if aim is not None:
+            theta, cover = aim
         for _ in range(2):  # a silent probe is retried on the far side
             probe = (launch[0] + radius * math.cos(theta),
                      launch[1] + radius * math.sin(theta))
             yield from self.drone.move(probe, target)
-            d = yield from self._ask(target, d0 + radius, probe=True)
+            d = yield from self._ask(target, cover, probe=True)
             if d is not None:
                 break
             theta += math.pi
+            cover = d0 + radius
         else:
             return False
         done = yield from self._shortcut(target, count=False)
@@ -469,6 +559,91 @@ class _Ssedmag(_Sedmag):
             # (eq. 1) from exactly those two beacons
             yield from self._two_beacon(target, (*launch, d0), (*self.drone.position, d))
         return True
+
+    def _plausible_ring(self, target: int, centre: tuple[float, float] | np.ndarray,
+                        radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """Where ``target`` can be when it is ``radius`` m from ``centre`` (m), a measured
+        distance (so also ``radius / f`` and ``radius * f``, f the repeat factor): the
+        bearings (72, rad), the points (3, 72, 2; m) and which pass the test of Fig. 2
+        (3, 72). None when the drone knows no position to test against."""
+        r = self.drone.ground_sensor_range_m
+        m = self.options.margin_m
+        known = np.flatnonzero(self.anchor & self.localized)
+        known = known[known != target]
+        if known.size == 0:
+            return None
+        angles = np.linspace(0.0, 2.0 * math.pi, 72, endpoint=False)
+        f = self._repeat_factor()
+        radii = np.array([radius / f, radius, radius * f])
+        pts = (np.asarray(centre, dtype=float)[None, None, :]
+               + radii[:, None, None] * np.stack([np.cos(angles), np.sin(angles)], axis=1)[None])
+        dist = np.linalg.norm(pts[:, :, None, :] - self.belief[known][None, None], axis=3)
+        is_nbr = np.isin(known, self.tables.neighbours(target))
+        bad = np.any(~is_nbr & (dist < r - m), axis=2) | np.any(is_nbr & (dist > r + m), axis=2)
+        return angles, pts, ~bad
+
+    def _aimed_launch(self, target: int, parent: np.ndarray,
+                      link: float) -> np.ndarray | None:
+        """Where to send the launch beacon towards ``target``, a neighbour ``link`` m from
+        ``parent`` (m), when the test of Fig. 2 rules out part of the ring about the
+        parent where the target can be (:meth:`_plausible_ring`): the point a quarter,
+        half or three quarters of the link towards the plausible part that is nearest to
+        all of it, so that a base-range beacon reaches the target and ``d0`` (hence the
+        probe) is short. None (launch at the parent) when nothing or everything is ruled
+        out, or the parent is nearest."""
+        ring = self._plausible_ring(target, parent, link)
+        if ring is None:
+            return None
+        _, pts, ok = ring
+        if not ok.any() or ok.all():
+            return None
+        good = pts[ok]
+        towards = good.mean(axis=0) - parent
+        norm = float(np.linalg.norm(towards))
+        if norm < 1e-9:
+            return None
+        u = towards / norm
+        best, best_reach = None, float(np.max(np.linalg.norm(good - parent, axis=1)))
+        for frac in (0.25, 0.5, 0.75):
+            q = parent + frac * link * u
+            reach = float(np.max(np.linalg.norm(good - q, axis=1)))
+            if reach < best_reach:
+                best, best_reach = q, reach
+        return best
+
+    def _aim_probe(self, target: int, launch: tuple[float, float], d0: float,
+                   radius: float) -> tuple[float, float] | None:
+        """The probe's bearing (rad) and ground range (m) when the test of Fig. 2 rules out
+        part of the circle where ``target`` can be (radius ``d0`` about ``launch``, m,
+        widened by the repeat factor for the noise of ``d0``): the probe goes to the middle
+        of the widest plausible arc and covers every plausible point, at most the paper's
+        ``2 d0``. None (WSA's random bearing at ``2 d0``) when nothing or everything is
+        ruled out."""
+        ring = self._plausible_ring(target, launch, d0)
+        if ring is None:
+            return None
+        angles, pts, ok = ring
+        by_angle = ok.any(axis=0)
+        if not by_angle.any() or by_angle.all():
+            return None
+        # the widest run of plausible bearings, on the circle
+        start = int(np.flatnonzero(~by_angle)[0])
+        rolled = np.roll(by_angle, -start)
+        best, best_len, run, run_len = 0, 0, 0, 0
+        for i, v in enumerate(rolled.tolist()):
+            if v:
+                if run_len == 0:
+                    run = i
+                run_len += 1
+                if run_len > best_len:
+                    best, best_len = run, run_len
+            else:
+                run_len = 0
+        step = 2.0 * math.pi / angles.size
+        mid = (start + best + (best_len - 1) / 2.0) * step
+        probe = np.asarray(launch) + radius * np.array([math.cos(mid), math.sin(mid)])
+        reach = float(np.max(np.linalg.norm(pts[ok] - probe, axis=1)))
+        return mid, min(reach, d0 + radius)
 
     def _near_log(self, target: int) -> list[tuple[float, float, float]]:
         """Logged beacons of ``target`` measured within its trust range (m)."""
@@ -574,6 +749,16 @@ class _Ssedmag(_Sedmag):
         """SEDMAG's final sweep over the sensors :meth:`_needs_sweep` names."""
         visits = 0
         previous = -1
+        if self.options.reduced and self.options.removed_dop_m is not None \
+                and not self.options.serve_removed:
+            # removed sensors whose geometry was not judged on the way (a fixed neighbour
+            # in another drone's cell, or localized late)
+            yield from self._sync(self.mine)
+            yield from self._refresh()
+            todo = self.mine[~self.kept[self.mine] & ~self.dop_checked[self.mine]
+                             & self.localized[self.mine]]
+            for u in self._nearest_first(todo):
+                yield from self._check_geometry(int(u))
         for _ in range(self.options.sweep_rounds):
             yield from self._sync(self.mine)
             yield from self._refresh()
