@@ -36,16 +36,27 @@ silence at the first of two candidates sends the drone to the other without a re
 ``"ramp"`` is the earlier policy: launch ``1.5`` times the estimated link plus 1 m, a
 candidate ``1.2`` times the candidates' gap, doubling on silence.
 
+Aimed searches (``aim_launch``, ``aim_probe``, default on): the test of Fig. 2 that rules
+out candidates also rules out part of the ring where a target can be (a measured distance
+from the parent, or ``d0`` from the launch point). The launch beacon is sent from a point
+between the parent and the plausible part of the ring (from the parent if the target is
+silent there), and the probe goes to the middle of the plausible arc with a range that
+covers every plausible point, at most the paper's ``2 d0``: fewer repeats, shorter and
+narrower probes.
+
 SSEDMAG-reduced (Sec. III-B-2): the drone computes the graph reduction of
 :mod:`sedmag.graph` from the neighbour tables (each sensor could do it from its 2-hop
 table; the result is the same), visits only the fixed sensors in the visiting order
 over the reduced graph (root: the fixed sensor nearest by RSS), and lets removed sensors
 localize from the beacons sent around their fixed neighbours: they are not targeted
-(unless ``serve_removed``). The final sweep reaches the sensors still unlocalized, those
-the drone never relied on whose estimate is untrusted, and removed sensors whose
-estimate contradicts their neighbour table (``removed_margin_m``); a sensor the drone
-reached is not searched again because of trust. SEDMAG's sweep then reaches any sensor
-left, so the mission ends 100 % localized on a connected deployment.
+(unless ``serve_removed``). Once all fixed neighbours of a localized removed sensor are
+reached, the drone predicts the error of its estimate from the waypoints of the beacons
+it holds (``removed_dop_m``); a poorly fixed one gets one base-range beacon beside its
+estimate along the worst-fixed direction. The final sweep reaches the sensors still
+unlocalized, those the drone never relied on whose estimate is untrusted, and removed
+sensors whose estimate contradicts their neighbour table (``removed_margin_m``); a sensor
+the drone reached is not searched again because of trust. SEDMAG's sweep then reaches any
+sensor left, so the mission ends 100 % localized on a connected deployment.
 """
 
 from __future__ import annotations
