@@ -586,10 +586,17 @@ class _Ssedmag(_Sedmag):
         angles = np.linspace(0.0, 2.0 * math.pi, 72, endpoint=False)
         f = self._repeat_factor()
         radii = np.array([radius / f, radius, radius * f])
-        pts = (np.asarray(centre, dtype=float)[None, None, :]
+        at = np.asarray(centre, dtype=float)
+        is_nbr = np.isin(known, self.tables.neighbours(target))
+        # a non-neighbour farther than the ring plus r - m rules out no point of it: only
+        # the target's neighbours and the sensors near the ring are tested (the same
+        # verdicts, without an (N, 216) distance table on large fields)
+        near = np.linalg.norm(self.belief[known] - at, axis=1) < radii[-1] + r - m
+        keep = is_nbr | near
+        known, is_nbr = known[keep], is_nbr[keep]
+        pts = (at[None, None, :]
                + radii[:, None, None] * np.stack([np.cos(angles), np.sin(angles)], axis=1)[None])
         dist = np.linalg.norm(pts[:, :, None, :] - self.belief[known][None, None], axis=3)
-        is_nbr = np.isin(known, self.tables.neighbours(target))
         bad = np.any(~is_nbr & (dist < r - m), axis=2) | np.any(is_nbr & (dist > r + m), axis=2)
         return angles, pts, ~bad
 
