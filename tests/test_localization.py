@@ -174,3 +174,40 @@ def test_ragged_and_padded_interfaces_agree_and_empty_lists_give_nan():
     assert np.isnan(got[1]).all() and np.isfinite(got[[0, 2]]).all()
     mask, wp, sp = pad_ragged(counts[[0, 2]], w, s)
     assert np.array_equal(trilaterate(wp, sp, mask, 1.0), got[[0, 2]])
+
+
+def _kernel_inputs(offsets, w, s):
+    return (np.ascontiguousarray(offsets, dtype=np.int64), np.ascontiguousarray(w[:, 0]),
+            np.ascontiguousarray(w[:, 1]), np.ascontiguousarray(s, dtype=np.float64))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 12), st.floats(0.0, 5.0))
+def test_kernel_is_bit_identical_to_the_kernel_before_the_speed_up(seed, sensors, h):
+    """Carrying the normal-equation sums between LM iterations (issue 13, round 2) must
+    not move a single bit: same estimates as the kernel before, on random beacon sets
+    (few and many beacons, near-collinear ones, altitude 0 included)."""
+    from kernels_before import trilaterate_kernel_before
+
+    rng = np.random.default_rng(seed)
+    counts = rng.integers(3, 40, sensors)
+    w = rng.uniform(0, 40, (counts.sum(), 2))
+    if seed % 3 == 0:  # waypoints nearly on a line
+        w[:, 1] = 20 + rng.normal(0, 0.05, counts.sum())
+    truth = rng.uniform(0, 40, (sensors, 2))
+    owner = np.repeat(np.arange(sensors), counts)
+    s = np.sqrt(((w - truth[owner]) ** 2).sum(axis=1) + h * h) * rng.lognormal(0, 0.1, w.shape[0])
+    args = _kernel_inputs(ragged_offsets(counts), w, s)
+    got = trilaterate_ragged(ragged_offsets(counts), w, s, h)
+    want = trilaterate_kernel_before(*args, float(h), 20)
+    assert np.array_equal(got, want, equal_nan=True)
+
+
+@pytest.mark.parametrize("planner", ["ssedmag", "sedmag"])
+def test_kernel_is_bit_identical_to_the_kernel_before_on_mission_fields(monkeypatch, planner):
+    from kernels_before import trilaterate_kernel_before
+
+    for offsets, w, s, h, iterations in _mission_beacon_sets(monkeypatch, planner, 3):
+        got = trilaterate_ragged(offsets, w, s, h, iterations=iterations)
+        want = trilaterate_kernel_before(*_kernel_inputs(offsets, w, s), float(h), iterations)
+        assert np.array_equal(got, want, equal_nan=True)

@@ -292,45 +292,52 @@ _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
 
 
 @_jit
-def _cost(px: float, py: float, wx: np.ndarray, wy: np.ndarray, log_s: np.ndarray,
-          h2: float) -> float:
+def _cost_sums(px: float, py: float, wx: np.ndarray, wy: np.ndarray, log_s: np.ndarray,
+               h2: float, out: np.ndarray) -> float:
+    """Cost at ``(px, py)`` (sum of squared log-range residuals), and into ``out`` the
+    normal-equation sums ``(a, b, c, gx, gy)`` there, in one pass: each sum is
+    accumulated in the same order and with the same operations as :func:`_lm_steps` did
+    in a pass of its own, so the values are bit-identical."""
     total = 0.0
+    a = 0.0
+    b = 0.0
+    c = 0.0
+    gx = 0.0
+    gy = 0.0
     for i in range(wx.shape[0]):
         dx, dy = px - wx[i], py - wy[i]
         d2 = max(dx * dx + dy * dy + h2, _MIN_DISTANCE_M ** 2)
         r = 0.5 * math.log(d2) - log_s[i]
         total += r * r
+        jx, jy = dx / d2, dy / d2
+        a += jx * jx
+        b += jx * jy
+        c += jy * jy
+        gx += jx * r
+        gy += jy * r
+    out[0], out[1], out[2], out[3], out[4] = a, b, c, gx, gy
     return total
 
 
 @_jit
 def _lm_steps(px: np.ndarray, py: np.ndarray, cost: np.ndarray, mu: np.ndarray,
-              wx: np.ndarray, wy: np.ndarray, log_s: np.ndarray, h2: float,
-              iterations: int) -> None:
+              sums: np.ndarray, wx: np.ndarray, wy: np.ndarray, log_s: np.ndarray,
+              h2: float, iterations: int) -> None:
     """Levenberg-Marquardt from each start ``(px[j], py[j])`` in place, as ``_refine`` on
-    the starts of one sensor: iteration stops once every start's step is below tol."""
+    the starts of one sensor: iteration stops once every start's step is below tol.
+
+    ``sums[j]`` holds the normal-equation sums at start ``j`` (from :func:`_cost_sums`)
+    and is kept up to date: a rejected step leaves the point, hence its sums, unchanged,
+    and an accepted one takes the sums computed with the trial's cost. (The kernel
+    before this computed them in a pass of its own each iteration; same values.)"""
     k = px.shape[0]
-    m = wx.shape[0]
     tx = np.empty(k)
     ty = np.empty(k)
+    trial_sums = np.empty(5)
     for _ in range(iterations):
         largest = 0.0
         for j in range(k):
-            a = 0.0
-            b = 0.0
-            c = 0.0
-            gx = 0.0
-            gy = 0.0
-            for i in range(m):
-                dx, dy = px[j] - wx[i], py[j] - wy[i]
-                d2 = max(dx * dx + dy * dy + h2, _MIN_DISTANCE_M ** 2)
-                r = 0.5 * math.log(d2) - log_s[i]
-                jx, jy = dx / d2, dy / d2
-                a += jx * jx
-                b += jx * jy
-                c += jy * jy
-                gx += jx * r
-                gy += jy * r
+            a, b, c, gx, gy = sums[j, 0], sums[j, 1], sums[j, 2], sums[j, 3], sums[j, 4]
             damp = mu[j] * (0.5 * (a + c) + 1e-6)
             a += damp
             c += damp
@@ -346,9 +353,10 @@ def _lm_steps(px: np.ndarray, py: np.ndarray, cost: np.ndarray, mu: np.ndarray,
             break
         for j in range(k):
             qx, qy = px[j] + tx[j], py[j] + ty[j]
-            trial = _cost(qx, qy, wx, wy, log_s, h2)
+            trial = _cost_sums(qx, qy, wx, wy, log_s, h2, trial_sums)
             if trial < cost[j]:
                 px[j], py[j], cost[j] = qx, qy, trial
+                sums[j, :] = trial_sums
                 mu[j] *= 0.3
             else:
                 mu[j] *= 10.0
@@ -408,6 +416,7 @@ def _trilaterate_kernel(offsets: np.ndarray, wx_all: np.ndarray, wy_all: np.ndar
     py = np.empty(k)
     cost = np.empty(k)
     mu = np.empty(k)
+    sums = np.empty((k, 5))
     for sensor in range(n):
         lo, hi = offsets[sensor], offsets[sensor + 1]
         m = hi - lo
@@ -424,12 +433,13 @@ def _trilaterate_kernel(offsets: np.ndarray, wx_all: np.ndarray, wy_all: np.ndar
             pick = by_range[j] if j < m else by_range[0]
             px[2 + j], py[2 + j] = wx[pick], wy[pick]
         for j in range(k):
-            cost[j] = _cost(px[j], py[j], wx, wy, log_s, h2)
+            cost[j] = _cost_sums(px[j], py[j], wx, wy, log_s, h2, sums[j])
             mu[j] = 1e-3
-        _lm_steps(px, py, cost, mu, wx, wy, log_s, h2, _SCOUT_ITERATIONS)
+        _lm_steps(px, py, cost, mu, sums, wx, wy, log_s, h2, _SCOUT_ITERATIONS)
         best = np.argmin(cost)
         bx, by, bc = px[best:best + 1].copy(), py[best:best + 1].copy(), cost[best:best + 1].copy()
-        _lm_steps(bx, by, bc, np.full(1, 1e-3), wx, wy, log_s, h2, iterations)
+        _lm_steps(bx, by, bc, np.full(1, 1e-3), sums[best:best + 1].copy(), wx, wy, log_s,
+                  h2, iterations)
         out[sensor, 0], out[sensor, 1] = bx[0], by[0]
     return out
 
