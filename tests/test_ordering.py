@@ -379,3 +379,44 @@ def test_numpy_integer_root_and_dense_input():
     assert res.planned_length_m == pytest.approx(3.0)
     with pytest.raises(ValueError, match="outside"):
         planned_length(dense, [0, 5])
+
+
+# --------------------------------------------------------------------------- compiled solver
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 2**32 - 1), st.sampled_from([6, 40, 150, ordering._DENSE_MAX_N + 60]),
+       st.sampled_from([6.0, 12.0, 24.0]), st.integers(0, 60))
+def test_compiled_sparse_solver_makes_the_python_solvers_moves(seed, n, degree, kicks):
+    """The compiled sparse solver (sedmag.ordering_kernels) is the pure-Python one move
+    for move: on random graphs (with and without landmarks, N above and below the
+    all-pairs threshold) the same order, length and move count."""
+    rng = np.random.default_rng(seed)
+    g = ordering._as_graph(connected_geometric(n, degree, rng))
+    root = int(rng.integers(0, n))
+    got = ordering._sparse_order(g, root, np.random.default_rng(seed), 10, kicks)
+    want = ordering._sparse_order_python(g, root, np.random.default_rng(seed), 10, kicks)
+    assert np.array_equal(got.order, want.order)
+    assert got.planned_length_m == want.planned_length_m
+    assert got.expanded == want.expanded
+    check_order(g, got, root)
+
+
+@pytest.mark.parametrize("n", [120, ordering._DENSE_MAX_N + 90])
+def test_compiled_tables_equal_the_python_oracles(n):
+    """The compiled per-node tables hold the same near lists, radii and cached distances
+    as the chunked scipy build of the pure-Python oracle."""
+    from sedmag import ordering_kernels as ok
+
+    g = ordering._as_graph(connected_geometric(n, 10.0, np.random.default_rng(n)))
+    oracle = ordering._build_oracle(g, ordering._Adjacency.from_csr(g), 10, 0)
+    limit0 = math.inf if n <= ordering._DENSE_MAX_N else \
+        ordering._RADIUS_FACTOR * float(np.median(g.data))
+    ip, ind = g.indptr.astype(np.int64), g.indices.astype(np.int64)
+    ptr, cols, vals, passes, radius = ok.near_tables(ip, ind, g.data, 10, limit0)
+    orc = ok.new_oracle(ip, ind, g.data, radius, None)
+    ok.fill_tables(orc, ptr, cols, vals, np.lexsort((np.arange(n), passes)))
+    near_ptr, near_idx = ordering._drop_self(ptr, cols)
+    assert radius.tolist() == oracle.radius
+    assert [near_idx[near_ptr[i]:near_ptr[i + 1]].tolist() for i in range(n)] == oracle.near
+    assert dict(orc[3]) == oracle.cache

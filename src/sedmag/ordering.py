@@ -407,8 +407,8 @@ def _astar_to(
     return _INF
 
 
-def _landmark_table(g: csr_matrix, root: int, count: int) -> list[list[float]]:
-    """Distances (m) from ``count`` landmarks to every node, as per-node lists.
+def _landmark_rows(g: csr_matrix, root: int, count: int) -> list[np.ndarray]:
+    """Distances (m) from ``count`` landmarks to every node, one array per landmark.
 
     Landmarks are chosen by farthest-point traversal from ``root`` (each new one is the node
     farthest from those already chosen), which spreads them around the field's rim, where the
@@ -422,7 +422,12 @@ def _landmark_table(g: csr_matrix, root: int, count: int) -> list[list[float]]:
         row = dijkstra(g, directed=True, indices=chosen)
         rows.append(row)
         np.minimum(nearest, row, out=nearest)
-    return np.array(rows).T.tolist()
+    return rows
+
+
+def _landmark_table(g: csr_matrix, root: int, count: int) -> list[list[float]]:
+    """:func:`_landmark_rows` as per-node lists (the pure-Python solver's form)."""
+    return np.array(_landmark_rows(g, root, count)).T.tolist()
 
 
 def _nearest_unvisited(
@@ -981,6 +986,73 @@ def scalable_order(
         raise PlannerError(f"n_candidates must be >= 1, got {n_candidates}")
     if n <= dense_max_n:
         return _lkh_order(g, root, rng)
+    return _sparse_order(g, root, rng, n_candidates, n_kicks)
+
+
+def _sparse_order(g: csr_matrix, root: int, rng: np.random.Generator, n_candidates: int,
+                  n_kicks: int | None) -> VisitingOrder:
+    """The sparse solver, compiled (:mod:`sedmag.ordering_kernels`): the same moves as
+    :func:`_sparse_order_python`, the pure-Python reference kept for tests."""
+    from sedmag import ordering_kernels as ok
+
+    n = g.shape[0]
+    k = min(n_candidates, n - 1)
+    limit0 = _INF if n <= _DENSE_MAX_N else _RADIUS_FACTOR * float(np.median(g.data))
+    ip, ind = g.indptr.astype(np.int64), g.indices.astype(np.int64)
+    ptr, cols, vals, passes, radius = ok.near_tables(ip, ind, g.data, min(k, n - 1), limit0)
+    landmarks = None if n <= _DENSE_MAX_N else np.array(_landmark_rows(g, root, _N_LANDMARKS)).T
+    orc = ok.new_oracle(ip, ind, g.data, radius, landmarks)
+    ok.fill_tables(orc, ptr, cols, vals, np.lexsort((np.arange(n), passes)))
+    del vals
+    near_ptr, near_idx = _drop_self(ptr, cols)
+    cand_ptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.minimum(np.diff(near_ptr), k), out=cand_ptr[1:])
+    starts = np.repeat(near_ptr[:-1], np.diff(cand_ptr))
+    cand_idx = near_idx[starts + np.arange(cand_ptr[-1]) - np.repeat(cand_ptr[:-1],
+                                                                     np.diff(cand_ptr))]
+    eps = 1e-9 * float(np.median(g.data))
+    tour = ok.nn_tour(orc, near_ptr, near_idx, root)
+    length = math.fsum(ok.pair_distances(orc, tour[:-1], tour[1:]).tolist())
+    kicks = _default_kicks(n) if n_kicks is None else int(n_kicks)
+    cuts = _draw_kicks(rng, n, kicks) if n >= 5 and kicks > 0 else np.zeros((0, 3), np.int64)
+    tour, _, moves = ok.improve(orc, tour, cand_ptr, cand_idx, eps, length, cuts)
+    order = ok.make_feasible(orc, tour)
+    length = math.fsum(ok.pair_distances(orc, order[:-1], order[1:]).tolist())
+    return VisitingOrder(order.astype(np.int64), length, "scalable", False, int(moves))
+
+
+def _draw_kicks(rng: np.random.Generator, n: int, kicks: int) -> np.ndarray:
+    """The cut positions of ``kicks`` local double-bridge kicks, ``(kicks, 3)`` sorted:
+    the draws :meth:`_PathTour.kick` makes, in the same order (they do not depend on
+    the path, so they can be made up front)."""
+    span = min(max(3, min(n - 1, _KICK_SPAN)), n - 1)
+    out = np.empty((kicks, 3), dtype=np.int64)
+    for r in range(kicks):
+        start = 1 + int(rng.integers(0, n - span)) if n - 1 > span else 1
+        out[r] = np.sort(rng.choice(np.arange(start, start + span + 1), size=3,
+                                    replace=False))
+    return out
+
+
+def _drop_self(ptr: np.ndarray, cols: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The near lists without each node itself (its first occurrence in its row)."""
+    n = ptr.shape[0] - 1
+    owner = np.repeat(np.arange(n), np.diff(ptr))
+    is_self = cols == owner
+    first = np.zeros_like(is_self)
+    hit = np.flatnonzero(is_self)
+    _, at = np.unique(owner[hit], return_index=True)
+    first[hit[at]] = True
+    keep = ~first
+    near_ptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(owner[keep], minlength=n), out=near_ptr[1:])
+    return near_ptr, cols[keep]
+
+
+def _sparse_order_python(g: csr_matrix, root: int, rng: np.random.Generator,
+                         n_candidates: int, n_kicks: int | None) -> VisitingOrder:
+    """The sparse solver in pure Python: the reference of :func:`_sparse_order` (tests)."""
+    n = g.shape[0]
     adj = _Adjacency.from_csr(g)
     k = min(n_candidates, n - 1)
     oracle = _build_oracle(g, adj, k, root)
