@@ -8,6 +8,8 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import sedmag
 from sedmag import Scenario, get_planner, run_mission
@@ -231,3 +233,30 @@ def test_wall_time_covers_the_final_localization_and_the_bound(small_scenario, m
     r = run_mission(small_scenario, get_planner("zcurve"), seed=2)
     assert calls
     assert r.wall_time_s >= 0.3 + 0.5 * base
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 60))
+def test_flat_reception_store_keeps_every_sensors_beacons_in_order(seed, beacons):
+    """The World keeps receptions in flat arrays chained per sensor (a compiled walk
+    gathers them): after random beacons, each sensor's list (beacon_lists, received,
+    the trilateration input) is exactly what it heard, in the order heard, as a plain
+    per-sensor list built from the BeaconHeard observations says."""
+    from sedmag.simulator import World, build_deployment
+
+    rng = np.random.default_rng(seed)
+    scenario = Scenario(sensors=80)
+    world = World(build_deployment(scenario, rng), scenario, np.random.default_rng(seed))
+    want: list[list[tuple[float, float, float]]] = [[] for _ in range(world.size)]
+    for _ in range(beacons):
+        heard = world.beacon(tuple(rng.uniform(0, 100, 2)), float(rng.uniform(2, 40)))
+        for s, d in zip(heard.sensors.tolist(), heard.ground_distances_m.tolist(),
+                        strict=True):
+            want[s].append((*heard.position, d))
+    order = rng.permutation(world.size)
+    lists = world.beacon_lists(tuple(order.tolist()))
+    assert lists.indices.tolist() == order.tolist()
+    for s, rows in zip(order.tolist(), lists.beacons, strict=True):
+        assert rows.shape == (len(want[s]), 3)
+        assert [tuple(r) for r in rows.tolist()] == want[s]
+    assert world.received().tolist() == [len(x) for x in want]

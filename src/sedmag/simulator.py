@@ -27,6 +27,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import numba
 import numpy as np
 import shapely
 from scipy.sparse import coo_matrix, csr_matrix, triu
@@ -100,10 +101,17 @@ class World:
         self.faults = faults
         self.true_links = unit_disk_graph(self._truth, scenario.radio.sensor_range_m)
         self._tables = NeighbourTables(deployment.ids.copy(), self._measure_links())
-        self._rx_of: list[list[int]] = [[] for _ in range(n)]
+        # receptions, flat: the k-th holds waypoint _rx_w[k] (m), measured slant _rx_s[k]
+        # (m) and the next reception of the same sensor, _rx_next[k] (-1: none); each
+        # sensor's first and last are _rx_head / _rx_tail, its count _rx_per_sensor
         self._rx_w = np.empty((1024, 2))
         self._rx_s = np.empty(1024)
+        self._rx_next = np.empty(1024, dtype=np.int64)
+        self._rx_head = np.full(n, -1, dtype=np.int64)
+        self._rx_tail = np.full(n, -1, dtype=np.int64)
+        self._rx_per_sensor = np.zeros(n, dtype=np.int64)
         self._rx_count = 0
+        self._reach_of: dict[float, float] = {}  # beacon range (m) -> ground reach (m)
         self.localized = np.zeros(n, dtype=bool)
         self.localized_count = 0  # kept with `localized`, for progress reports
         self._estimates = np.full((n, 2), np.nan)
@@ -148,8 +156,11 @@ class World:
         radio = self._scenario.radio
         # every sensor lies within `farthest` of the beacon: a wider query finds no more
         farthest = math.dist(position, self._centre) + self._half_diagonal + 1.0
-        reach = min(float(slant_to_ground(candidate_range(range_m, radio), self._h)),
-                    farthest)
+        ground = self._reach_of.get(range_m)
+        if ground is None:  # a pure function of the range: computed once per range
+            ground = float(slant_to_ground(candidate_range(range_m, radio), self._h))
+            self._reach_of[range_m] = ground
+        reach = min(ground, farthest)
         near = np.asarray(self._tree.query_ball_point(position, reach, return_sorted=True),
                           dtype=np.int64)
         true_slant = np.sqrt(((self._truth[near] - position) ** 2).sum(axis=1)
@@ -177,28 +188,35 @@ class World:
             cap = max(2 * self._rx_s.shape[0], end)
             self._rx_w = np.resize(self._rx_w, (cap, 2))
             self._rx_s = np.resize(self._rx_s, cap)
+            self._rx_next = np.resize(self._rx_next, cap)
         self._rx_w[start:end] = position
         self._rx_s[start:end] = measured
-        for rx, sensor in enumerate(hearers.tolist(), start):
-            self._rx_of[sensor].append(rx)
+        self._rx_next[start:end] = -1
+        rx = np.arange(start, end)
+        last = self._rx_tail[hearers]  # hearers are distinct: one reception each
+        more = last >= 0
+        self._rx_next[last[more]] = rx[more]
+        self._rx_head[hearers[~more]] = rx[~more]
+        self._rx_tail[hearers] = rx
+        self._rx_per_sensor[hearers] += 1
         self._rx_count = end
 
     def _gather(self, sensors: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Ragged (offsets, waypoints, slant) of the beacons each of ``sensors`` holds:
-        sensor ``sensors[i]``'s rows are ``offsets[i]:offsets[i + 1]`` (no padding)."""
-        lists = [self._rx_of[s] for s in sensors.tolist()]
-        counts = np.fromiter((len(x) for x in lists), dtype=np.int64, count=len(lists))
-        rx = np.fromiter((r for x in lists for r in x), dtype=np.int64, count=int(counts.sum()))
-        return ragged_offsets(counts), self._rx_w[rx], self._rx_s[rx]
+        """Ragged (offsets, waypoints, slant) of the beacons each of ``sensors`` holds,
+        in the order received: sensor ``sensors[i]``'s rows are ``offsets[i]:offsets[i +
+        1]`` (no padding)."""
+        sensors = np.ascontiguousarray(sensors, dtype=np.int64)
+        offsets = ragged_offsets(self._rx_per_sensor[sensors])
+        rx = _walk_receptions(sensors, offsets, self._rx_head, self._rx_next)
+        return offsets, self._rx_w[rx], self._rx_s[rx]
 
     def received(self) -> np.ndarray:
         """(N,) number of beacons each sensor has received."""
-        return np.fromiter((len(x) for x in self._rx_of), dtype=np.int64, count=self.size)
+        return self._rx_per_sensor.copy()
 
     def _localize_ready(self, hearers: np.ndarray) -> np.ndarray:
         loc = self._scenario.localization
-        counts = np.fromiter((len(self._rx_of[s]) for s in hearers.tolist()),
-                             dtype=np.int64, count=hearers.shape[0])
+        counts = self._rx_per_sensor[hearers]
         ready = hearers[~self.localized[hearers] & (counts >= loc.min_beacons)]
         if ready.size == 0:
             return ready
@@ -230,12 +248,10 @@ class World:
         """Answer a :class:`~sedmag.protocol.RequestBeacons`: each sensor's beacons as
         (x, y, measured ground distance) rows, m."""
         idx = self._known(indices)
-        out = []
-        for s in idx.tolist():
-            rx = np.asarray(self._rx_of[s], dtype=np.int64)
-            ground = slant_to_ground(self._rx_s[rx], self._h)
-            out.append(np.column_stack([self._rx_w[rx], ground]))
-        return BeaconLists(idx, tuple(out))
+        offsets, w, s = self._gather(idx)
+        rows = np.column_stack([w, slant_to_ground(s, self._h)])
+        return BeaconLists(idx, tuple(rows[offsets[i]:offsets[i + 1]].copy()
+                                      for i in range(idx.shape[0])))
 
     def _known(self, indices: tuple[int, ...]) -> np.ndarray:
         idx = np.asarray(indices, dtype=np.int64)
@@ -247,6 +263,21 @@ class World:
         """Answer a :class:`~sedmag.protocol.RequestEstimates`."""
         idx = self._known(indices)
         return Estimates(idx, self.localized[idx].copy(), self.estimates(idx).copy())
+
+
+@numba.njit(cache=True, nogil=True)
+def _walk_receptions(sensors: np.ndarray, offsets: np.ndarray, head: np.ndarray,
+                     nxt: np.ndarray) -> np.ndarray:
+    """Reception indices of each of ``sensors``, in the order received, concatenated
+    (sensor ``i``'s at ``offsets[i]:offsets[i + 1]``): the walk along each sensor's
+    chain ``head[s], nxt[head[s]], ...`` of :class:`World`'s flat reception arrays."""
+    out = np.empty(offsets[-1], dtype=np.int64)
+    for i in range(sensors.shape[0]):
+        rx = head[sensors[i]]
+        for k in range(offsets[i], offsets[i + 1]):
+            out[k] = rx
+            rx = nxt[rx]
+    return out
 
 
 @dataclass
