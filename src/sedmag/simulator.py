@@ -1,7 +1,8 @@
 """The simulator: it alone holds the truth, executes planners' actions, keeps the score.
 
-:class:`World` is the physical side: true sensor positions (a KD-tree over them), who
-hears which beacon, what each sensor measured, and the sensors' own localization.
+:class:`World` is the physical side: true sensor positions (a grid over them for "who
+can hear", :mod:`sedmag.grid`), who hears which beacon, what each sensor measured, and
+the sensors' own localization.
 :func:`run_mission` is the front door: it builds a world, gives every drone's planner a
 :class:`~sedmag.protocol.MissionBrief`, and steps the drones in time order (the drone
 whose clock is earliest acts next, SimPy-style), so several drones interleave exactly as
@@ -31,7 +32,6 @@ import numba
 import numpy as np
 import shapely
 from scipy.sparse import coo_matrix, csr_matrix, triu
-from scipy.spatial import cKDTree
 
 from sedmag.bounds import position_crlb_ragged
 from sedmag.config import DEFAULT_REGION, DroneConfig, Scenario
@@ -39,6 +39,7 @@ from sedmag.deployment import Deployment, generate_deployment, load_deployment, 
 from sedmag.energy import leg_lengths, paper_energy_j, rotary_wing_energy_j
 from sedmag.errors import ConfigError, ConfigTypeError, PlannerError
 from sedmag.faults import HEARTBEAT_TIMEOUT_S, FaultState, draw_faults, faults_enabled
+from sedmag.grid import BallGrid
 from sedmag.io.shipped import resolve_deployment
 from sedmag.localization import can_localize_ragged, ragged_offsets, trilaterate_ragged
 from sedmag.protocol import (
@@ -91,7 +92,7 @@ class World:
     def __init__(self, deployment: Deployment, scenario: Scenario,
                  rng: np.random.Generator, faults: FaultState | None = None) -> None:
         self._truth = deployment.positions
-        self._tree = cKDTree(self._truth)
+        self._grid = BallGrid(self._truth, scenario.radio.sensor_range_m)
         lo, hi = self._truth.min(axis=0), self._truth.max(axis=0)
         self._centre, self._half_diagonal = (lo + hi) / 2.0, float(np.hypot(*(hi - lo))) / 2.0
         self._scenario = scenario
@@ -161,8 +162,7 @@ class World:
             ground = float(slant_to_ground(candidate_range(range_m, radio), self._h))
             self._reach_of[range_m] = ground
         reach = min(ground, farthest)
-        near = np.asarray(self._tree.query_ball_point(position, reach, return_sorted=True),
-                          dtype=np.int64)
+        near = self._grid.query(position, reach)  # = cKDTree.query_ball_point, sorted
         true_slant = np.sqrt(((self._truth[near] - position) ** 2).sum(axis=1)
                              + self._h * self._h)
         measured = measure_distance(true_slant, radio, self._rng)
