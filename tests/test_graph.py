@@ -173,3 +173,16 @@ def test_a_removed_sensor_leaves_three_fixed_neighbours(already_fixed) -> None:
     red = graph_reduction(g, hinge=hinge, repair=False)
     assert red.removal_order.tolist() == [0, 1, 2]
     assert np.flatnonzero(red.fixed).tolist() == [3, 4, 5, 6, 7, 8, 9]
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(5, 300), st.floats(2.0, 40.0), st.integers(0, 10_000))
+def test_compiled_local_connectivity_equals_the_triangle_listing(n, side, seed):
+    """The union-find kernel behind hinge_sensors and graph_reduction (O(max degree)
+    memory) gives every sensor the verdict of the vectorized triangle listing it
+    replaced (kept as the reference), on sparse to dense random graphs."""
+    from sedmag.graph import _connected_by_components, _connected_kernel, _structure
+
+    structure = _structure(geometric(n, side, 5.0, seed))
+    want = _connected_by_components(*structure)
+    assert np.array_equal(_connected_kernel(structure[1], structure[2]), want)

@@ -49,6 +49,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+import numba
 import numpy as np
 from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
@@ -157,6 +158,50 @@ def _connected_by_components(n: int, indptr: np.ndarray, indices: np.ndarray,
     return ok
 
 
+@numba.njit(cache=True, nogil=True)
+def _connected_kernel(indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """Per sensor ``v``: is ``G_v`` (its neighbours and their mutual links) connected?
+
+    Union-find over ``v``'s neighbours, one sensor at a time: O(sum of degree^2) time
+    like the triangle listing of :func:`_connected_by_components` (the vectorized
+    reference, kept for tests), but O(max degree) memory instead of arrays over every
+    triangle of the graph (1.4 GB at 30,000 sensors at the paper's density)."""
+    n = indptr.shape[0] - 1
+    ok = np.ones(n, dtype=np.bool_)
+    local = np.full(n, -1, dtype=np.int64)
+    parent = np.empty(max(1, indices.shape[0]), dtype=np.int64)
+    for v in range(n):
+        lo, hi = indptr[v], indptr[v + 1]
+        d = hi - lo
+        if d <= 1:
+            continue
+        for a in range(d):
+            local[indices[lo + a]] = a
+            parent[a] = a
+        groups = d
+        for a in range(d):
+            u = indices[lo + a]
+            for k in range(indptr[u], indptr[u + 1]):
+                b = local[indices[k]]
+                if b < 0 or indices[k] == v:
+                    continue
+                ra = a
+                while parent[ra] != ra:
+                    parent[ra] = parent[parent[ra]]
+                    ra = parent[ra]
+                rb = b
+                while parent[rb] != rb:
+                    parent[rb] = parent[parent[rb]]
+                    rb = parent[rb]
+                if ra != rb:
+                    parent[ra] = rb
+                    groups -= 1
+        ok[v] = groups == 1
+        for a in range(d):
+            local[indices[lo + a]] = -1
+    return ok
+
+
 def _lambda2(n: int, indptr: np.ndarray, indices: np.ndarray, rev: np.ndarray) -> np.ndarray:
     """lambda2 of every local Laplacian; +inf for degree 0 or 1 (connected by convention)."""
     deg = np.diff(indptr)
@@ -241,7 +286,7 @@ def hinge_sensors(links: csr_matrix, *, method: str = "components",
         raise ValueError(f"unknown method {method!r}; use one of {', '.join(_METHODS)}")
     structure = _structure(links)
     if method == "components":
-        return ~_connected_by_components(*structure)
+        return ~_connected_kernel(structure[1], structure[2])
     return ~(_lambda2(*structure) > tol)
 
 
@@ -386,9 +431,9 @@ def graph_reduction(links: csr_matrix, *, hinge: np.ndarray | None = None,
     neighbours not yet removed. The sequential pass is O(sum of degrees); the repair is
     one multi-source Dijkstra, O(E log N).
     """
-    n, indptr, indices, rev = _structure(links)
+    n, indptr, indices, _ = _structure(links)
     if hinge is None:
-        hinge = ~_connected_by_components(n, indptr, indices, rev)
+        hinge = ~_connected_kernel(indptr, indices)
     hinge = np.asarray(hinge, dtype=bool)
     if hinge.shape != (n,):
         raise ValueError(f"hinge must have shape ({n},), got {hinge.shape}")
