@@ -64,3 +64,30 @@ def test_paper_defaults_twenty_seeds() -> None:
             reduced = run_mission(Scenario(sensors=n), get_planner("ssedmag-reduced"), seed=seed)
             assert smart.localized_ratio == 1.0 and reduced.localized_ratio == 1.0
             assert smart.path_length_m <= base.path_length_m
+
+
+@pytest.mark.parametrize(("seed", "margin"), [(0, 2.0), (3, 0.0), (7, 0.0), (1, 20.0)])
+def test_sweeps_grid_plausibility_test_answers_as_the_full_scan(monkeypatch, seed,
+                                                                margin) -> None:
+    """During the final sweep SSEDMAG-reduced tests removed sensors against a grid of
+    the beliefs (issue 13: the full scan over every known sensor was quadratic in N):
+    every answer equals the full scan's on the same state, and both answers occur."""
+    from sedmag.planners import ssedmag
+
+    fast = ssedmag._Ssedmag._plausible_near
+    seen = []
+
+    def both(self, target, point, r, m):
+        got = fast(self, target, point, r, m)
+        grid, self._belief_grid = self._belief_grid, None
+        want = self._plausible(target, point, m)
+        self._belief_grid = grid
+        seen.append(got)
+        assert got == want, (target, m)
+        return got
+
+    monkeypatch.setattr(ssedmag._Ssedmag, "_plausible_near", both)
+    run_mission(Scenario(sensors=240),
+                get_planner("ssedmag-reduced", removed_margin_m=margin), seed=seed)
+    assert len(seen) > 50 and True in seen
+    assert margin > 10 or False in seen  # margin 20: r - m < 0, only neighbours can fail

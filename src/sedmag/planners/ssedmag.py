@@ -59,6 +59,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from sedmag.graph import graph_reduction
+from sedmag.grid import BallGrid
 from sedmag.localization import can_localize
 from sedmag.ordering import visiting_order
 from sedmag.planners.balancing import PREDICTORS, balance_cells
@@ -275,6 +276,9 @@ class _Ssedmag(_Sedmag):
         self.fixes_tried: set[int] = set()  # targets reached at their log fixes (sweep)
         # sensor -> ((id, length of its log, trust factor), log, verdict): see _geometry_ok
         self._geometry_cache: dict[int, tuple[tuple[int, int, float], list[Any], bool]] = {}
+        # while the final sweep tests every sensor (beliefs fixed): a grid over the
+        # believed positions, for _plausible (issue 13; same answers, see there)
+        self._belief_grid: tuple[BallGrid, np.ndarray] | None = None
 
     # --- what the drone learns -----------------------------------------------------
 
@@ -580,8 +584,12 @@ class _Ssedmag(_Sedmag):
             report = yield from self.drone.estimates(self.mine)
             ok = report.localized
             self.belief[self.mine[ok]] = report.positions[ok]
+            finite = np.flatnonzero(~np.isnan(self.belief[:, 0]))
+            self._belief_grid = (BallGrid(self.belief[finite], self.drone.ground_sensor_range_m),
+                                 finite)
             left = np.asarray([i for i in self.mine.tolist() if self._needs_sweep(i)],
                               dtype=np.int64)
+            self._belief_grid = None
             progress = self.mine.size - left.size
             if left.size == 0 or progress <= previous:
                 break
@@ -658,6 +666,8 @@ class _Ssedmag(_Sedmag):
         ``margin_m`` (m; default the ``margin_m`` option)."""
         r = self.drone.ground_sensor_range_m
         m = self.options.margin_m if margin_m is None else margin_m
+        if self._belief_grid is not None:
+            return self._plausible_near(target, point, r, m)
         known = np.flatnonzero(self.anchor & self.localized)
         known = known[known != target]
         if known.size == 0:
@@ -665,6 +675,27 @@ class _Ssedmag(_Sedmag):
         dist = np.linalg.norm(self.belief[known] - point, axis=1)
         is_nbr = np.isin(known, self.tables.neighbours(target))
         return not (np.any(~is_nbr & (dist < r - m)) or np.any(is_nbr & (dist > r + m)))
+
+    def _plausible_near(self, target: int, point: np.ndarray, r: float, m: float) -> bool:
+        """:meth:`_plausible` while :attr:`_belief_grid` holds the beliefs (the final
+        sweep's test of every sensor): the same answer, from the known sensors near
+        ``point`` only. A non-neighbour can fail the test only within ``r - m`` of it
+        (the grid's candidates, with slack), a neighbour only by distance; the distances
+        are computed as there, so the comparisons are the same (issue 13: the sweep was
+        quadratic in N)."""
+        grid, finite = self._belief_grid  # type: ignore[misc]
+        known = self.anchor & self.localized
+        nbrs = self.tables.neighbours(target)
+        near = nbrs[known[nbrs] & (nbrs != target)]
+        if near.size and np.any(np.linalg.norm(self.belief[near] - point, axis=1) > r + m):
+            return False
+        if r - m <= 0:
+            return True
+        cand = finite[grid.query((float(point[0]), float(point[1])),
+                                 (r - m) * (1 + 1e-9) + 1e-9)]
+        cand = cand[known[cand] & (cand != target) & ~np.isin(cand, nbrs)]
+        return not (cand.size
+                    and np.any(np.linalg.norm(self.belief[cand] - point, axis=1) < r - m))
 
     def _two_beacon(self, target: int, one: tuple[float, float, float],
                     two: tuple[float, float, float]) -> Step:
