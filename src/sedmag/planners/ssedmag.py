@@ -684,16 +684,19 @@ class _Ssedmag(_Sedmag):
         are computed as there, so the comparisons are the same (issue 13: the sweep was
         quadratic in N)."""
         grid, finite = self._belief_grid  # type: ignore[misc]
-        known = self.anchor & self.localized
         nbrs = self.tables.neighbours(target)
-        near = nbrs[known[nbrs] & (nbrs != target)]
+        near = nbrs[self.anchor[nbrs] & self.localized[nbrs] & (nbrs != target)]
         if near.size and np.any(np.linalg.norm(self.belief[near] - point, axis=1) > r + m):
             return False
         if r - m <= 0:
             return True
         cand = finite[grid.query((float(point[0]), float(point[1])),
                                  (r - m) * (1 + 1e-9) + 1e-9)]
-        cand = cand[known[cand] & (cand != target) & ~np.isin(cand, nbrs)]
+        cand = cand[self.anchor[cand] & self.localized[cand] & (cand != target)]
+        if cand.size == 0:
+            return True
+        is_nbr = set(nbrs.tolist())
+        cand = np.asarray([c for c in cand.tolist() if c not in is_nbr], dtype=np.int64)
         return not (cand.size
                     and np.any(np.linalg.norm(self.belief[cand] - point, axis=1) < r - m))
 
