@@ -162,14 +162,20 @@ def _connected_by_components(n: int, indptr: np.ndarray, indices: np.ndarray,
 def _connected_kernel(indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
     """Per sensor ``v``: is ``G_v`` (its neighbours and their mutual links) connected?
 
-    Union-find over ``v``'s neighbours, one sensor at a time: O(sum of degree^2) time
-    like the triangle listing of :func:`_connected_by_components` (the vectorized
-    reference, kept for tests), but O(max degree) memory instead of arrays over every
-    triangle of the graph (1.4 GB at 30,000 sensors at the paper's density)."""
+    A breadth-first search over ``v``'s neighbours, one sensor at a time, that stops as
+    soon as it has reached them all (in a dense neighbourhood, after scanning a few
+    neighbours' lists): at most O(sum of degree^2) time like the triangle listing of
+    :func:`_connected_by_components` (the vectorized reference, kept for tests), and
+    O(max degree) memory instead of arrays over every triangle of the graph (1.4 GB at
+    30,000 sensors of the default grown layout)."""
     n = indptr.shape[0] - 1
     ok = np.ones(n, dtype=np.bool_)
     local = np.full(n, -1, dtype=np.int64)
-    parent = np.empty(max(1, indices.shape[0]), dtype=np.int64)
+    width = 1
+    for v in range(n):
+        width = max(width, indptr[v + 1] - indptr[v])
+    seen = np.zeros(width, dtype=np.bool_)
+    queue = np.empty(width, dtype=np.int64)
     for v in range(n):
         lo, hi = indptr[v], indptr[v + 1]
         d = hi - lo
@@ -177,26 +183,20 @@ def _connected_kernel(indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
             continue
         for a in range(d):
             local[indices[lo + a]] = a
-            parent[a] = a
-        groups = d
-        for a in range(d):
-            u = indices[lo + a]
+            seen[a] = False
+        seen[0] = True
+        queue[0] = 0
+        head, tail = 0, 1
+        while head < tail and tail < d:
+            u = indices[lo + queue[head]]
+            head += 1
             for k in range(indptr[u], indptr[u + 1]):
                 b = local[indices[k]]
-                if b < 0 or indices[k] == v:
-                    continue
-                ra = a
-                while parent[ra] != ra:
-                    parent[ra] = parent[parent[ra]]
-                    ra = parent[ra]
-                rb = b
-                while parent[rb] != rb:
-                    parent[rb] = parent[parent[rb]]
-                    rb = parent[rb]
-                if ra != rb:
-                    parent[ra] = rb
-                    groups -= 1
-        ok[v] = groups == 1
+                if b >= 0 and not seen[b]:
+                    seen[b] = True
+                    queue[tail] = b
+                    tail += 1
+        ok[v] = tail == d
         for a in range(d):
             local[indices[lo + a]] = -1
     return ok
