@@ -38,6 +38,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     tasks = sweep_tasks(PLANNERS, SENSORS, range(FIRST_SEED, FIRST_SEED + args.seeds))
     load = os.getloadavg()
+    started = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
     c0, w0 = time.process_time(), time.perf_counter()
     rows = run_sweep(tasks, workers=args.workers, progress=sys.stderr.isatty())
     wall = time.perf_counter() - w0
@@ -49,7 +50,8 @@ def main(argv: list[str] | None = None) -> int:
                  for k in ("failure_ratio", "rmse_m", "wall_time_s")}
              for p, rs in by_planner.items()}
     out = {
-        "measured": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "started": started,
+        "finished": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "machine": f"{platform.node()}: {os.cpu_count()} cores, {platform.machine()}, "
                    f"Python {platform.python_version()}",
         "load_average_at_start": [round(x, 1) for x in load],
@@ -59,7 +61,8 @@ def main(argv: list[str] | None = None) -> int:
     }
     print(f"{len(rows)} missions on {args.workers} workers in {wall:.1f} s wall "
           f"({wall / 60:.2f} min), {len(rows) / wall:.2f} missions/s; {out['machine']}, "
-          f"{out['measured']}, load average at start {out['load_average_at_start']}")
+          f"{out['started']} to {out['finished']}, load average at start "
+          f"{out['load_average_at_start']}")
     for p, m in means.items():
         print(f"  {p:16s} failure {m['failure_ratio']:.4f}  RMSE {m['rmse_m']:.3f} m  "
               f"mission wall {m['wall_time_s']:.3f} s")

@@ -14,7 +14,9 @@ interpreter start-up excluded) and its peak resident memory (``ru_maxrss``, whic
 includes the interpreter and imported libraries, about 150-200 MB). ``--old-src`` runs
 the same missions on another source tree (e.g. ``git worktree add /tmp/sedmag-1b2fa73
 1b2fa73``) for ratios measured in the same run; the old code only at the sizes listed in
-``--old-sizes``. A mission over ``--timeout`` seconds is recorded as such. The fitted
+``--old-sizes``. A mission over ``--timeout`` seconds is recorded as such. Up to
+``--warm-max-n`` sensors the process also flies the same mission a second time
+(``warm_cpu_s``): the first pays the one-off loading of numba's cached kernels. The fitted
 exponent is the slope of log(CPU s) against log(N) by least squares over the sizes that
 finished.
 """
@@ -46,20 +48,26 @@ c0, w0 = time.process_time(), time.perf_counter()
 r = run_mission(scenario, p, seed=seed)
 cpu, wall = time.process_time() - c0, time.perf_counter() - w0
 peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-print(json.dumps({"cpu_s": cpu, "wall_s": wall, "peak_mb": peak_mb,
-                  "localized_ratio": r.localized_ratio, "rmse_m": r.rmse_m,
-                  "path_length_m": r.path_length_m, "sensors": r.sensors}))
+out = {"cpu_s": cpu, "wall_s": wall, "peak_mb": peak_mb,
+       "localized_ratio": r.localized_ratio, "rmse_m": r.rmse_m,
+       "path_length_m": r.path_length_m, "sensors": r.sensors}
+if n <= int(sys.argv[5]):  # the same mission again in this process: no one-off loading
+    c0, w0 = time.process_time(), time.perf_counter()
+    run_mission(scenario, p, seed=seed)
+    out.update(warm_cpu_s=time.process_time() - c0, warm_wall_s=time.perf_counter() - w0)
+print(json.dumps(out))
 """
 
 
-def run_one(src: str, planner: str, n: int, timeout_s: float) -> dict:
-    """One mission in a fresh process on the source tree ``src``."""
+def run_one(src: str, planner: str, n: int, timeout_s: float, warm_max_n: int = 0) -> dict:
+    """One mission in a fresh process on the source tree ``src`` (and, up to
+    ``warm_max_n`` sensors, the same mission again in that process: ``warm_cpu_s``)."""
     env = dict(os.environ, PYTHONPATH=src)
     side = math.sqrt(n / DENSITY)
     try:
         proc = subprocess.run([sys.executable, "-c", _CHILD, planner, str(n), str(side),
-                               str(SEED)], capture_output=True, text=True, env=env,
-                              timeout=timeout_s)
+                               str(SEED), str(warm_max_n)], capture_output=True, text=True,
+                              env=env, timeout=timeout_s)
     except subprocess.TimeoutExpired:
         return {"status": f"over {timeout_s:.0f} s"}
     if proc.returncode != 0:
@@ -95,7 +103,7 @@ def measure(args: argparse.Namespace) -> None:
                 if n > args.max_n.get(planner, 10**9):
                     continue
                 row = {"code": label, "planner": planner, "n": n,
-                       **run_one(src, planner, n, args.timeout)}
+                       **run_one(src, planner, n, args.timeout, args.warm_max_n)}
                 out["rows"].append(row)
                 print(json.dumps(row), flush=True)
                 if row["status"] != "ok":
@@ -142,6 +150,15 @@ def report(path: str, figure: str | None, table: bool) -> None:
                 if a and b:
                     print(f"| {p} | {n:,} | {a['cpu_s'] / b['cpu_s']:.1f} | "
                           f"{a['peak_mb'] / b['peak_mb']:.1f} |")
+        warm = [r for r in rows if r["status"] == "ok" and "warm_cpu_s" in r]
+        if warm:
+            print("\nThe first mission in a fresh process (it loads the compiled kernels "
+                  "from numba's cache) and the same mission again in that process, CPU s:\n")
+            print("| planner | code | N | first | again |")
+            print("|---|---|---|---|---|")
+            for r in warm:
+                print(f"| {r['planner']} | {r['code']} | {r['n']:,} | {r['cpu_s']:.2f} | "
+                      f"{r['warm_cpu_s']:.2f} |")
     if figure:
         import matplotlib
 
@@ -180,6 +197,8 @@ def main() -> None:
     ap.add_argument("--old-src", default=None)
     ap.add_argument("--old-sizes", type=int, nargs="+", default=[480, 2000, 10_000])
     ap.add_argument("--timeout", type=float, default=300.0)
+    ap.add_argument("--warm-max-n", type=int, default=480,
+                    help="up to this N, also time the same mission again in the process")
     ap.add_argument("--max-n", type=json.loads, default={},
                     help='largest N per planner, JSON, e.g. \'{"ssedmag": 10000}\'')
     ap.add_argument("--plot", default=None, help="report on this results file instead")
