@@ -19,7 +19,9 @@ order, and keeps the cheapest. This module provides
   millimetres, with a dummy node that fixes the root and frees the end; its seed comes from
   the caller's generator and its budget is counted in trials, so the order is reproducible.
   Beyond that, or with ``dense_max_n=0``, a sparse solver (nearest-neighbour start, 2-opt
-  and Or-opt with candidate lists, iterated local search) that needs no ``N x N`` matrix.
+  and Or-opt with candidate lists, iterated local search) that needs no ``N x N`` matrix,
+  compiled with numba (:mod:`sedmag.ordering_kernels`); its pure-Python form stays here
+  (:func:`_sparse_order_python`) as the reference the tests compare it with.
 
 Definitions
 -----------
@@ -938,8 +940,8 @@ def scalable_order(
 
     Above it, the sparse solver:
 
-    1. distance tables: each node's nearest nodes in the graph metric (bounded Dijkstra in
-       chunks; all pairs when ``N <= 300``). Other exact distances are computed on demand
+    1. distance tables: each node's nearest nodes in the graph metric (a bounded Dijkstra
+       per node; all pairs when ``N <= 300``). Other exact distances are computed on demand
        and cached, only up to what a move would need to improve: a landmark (ALT) lower
        bound rejects most queries outright, the rest run an A* search bounded by it;
     2. initial path: greedy nearest unvisited node in the graph metric;
