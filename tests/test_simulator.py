@@ -260,3 +260,10 @@ def test_flat_reception_store_keeps_every_sensors_beacons_in_order(seed, beacons
         assert rows.shape == (len(want[s]), 3)
         assert [tuple(r) for r in rows.tolist()] == want[s]
     assert world.received().tolist() == [len(x) for x in want]
+    # the compiled CRLB walk gives the bits of the ragged numpy bound on the same lists
+    from sedmag.bounds import position_crlb_ragged
+
+    offsets, w, _ = world._gather(np.arange(world.size))
+    at = rng.uniform(0, 100, (world.size, 2))
+    assert np.array_equal(world.crlb(at), position_crlb_ragged(
+        at, offsets, w, scenario.drone.altitude_m, scenario.radio), equal_nan=True)

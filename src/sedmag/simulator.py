@@ -33,7 +33,6 @@ import numpy as np
 import shapely
 from scipy.sparse import coo_matrix, csr_matrix, triu
 
-from sedmag.bounds import position_crlb_ragged
 from sedmag.config import DEFAULT_REGION, DroneConfig, Scenario
 from sedmag.deployment import Deployment, generate_deployment, load_deployment, unit_disk_graph
 from sedmag.energy import leg_lengths, paper_energy_j, rotary_wing_energy_j
@@ -185,7 +184,7 @@ class World:
         k = hearers.shape[0]
         start, end = self._rx_count, self._rx_count + k
         if end > self._rx_s.shape[0]:
-            cap = max(2 * self._rx_s.shape[0], end)
+            cap = max(self._rx_s.shape[0] * 3 // 2, end)
             self._rx_w = np.resize(self._rx_w, (cap, 2))
             self._rx_s = np.resize(self._rx_s, cap)
             self._rx_next = np.resize(self._rx_next, cap)
@@ -240,9 +239,21 @@ class World:
         return self._estimates[sensors]
 
     def crlb(self, positions: np.ndarray) -> np.ndarray:
-        """(N,) Cramer-Rao bound (m) of each sensor at ``positions``, from its beacons."""
-        offsets, w, _ = self._gather(np.arange(self.size))
-        return position_crlb_ragged(positions, offsets, w, self._h, self._scenario.radio)
+        """(N,) Cramer-Rao bound (m) of each sensor at ``positions``, from its beacons:
+        :func:`~sedmag.bounds.position_crlb_ragged`, with its per-sensor sums taken by a
+        compiled walk along the reception chains (the same operations in the same
+        order, so the same bits) instead of arrays over every reception (hundreds of MB
+        at 100,000 sensors)."""
+        radio = self._scenario.radio
+        if radio.sigma_db == 0:
+            return np.zeros(self.size)
+        b = (10.0 * radio.exponent / (radio.sigma_db * math.log(10.0))) ** 2
+        pos = np.ascontiguousarray(positions, dtype=np.float64)
+        fxx, fxy, fyy = _fisher_sums(pos, self._rx_head, self._rx_next, self._rx_w, b,
+                                     self._h * self._h)
+        det = fxx * fyy - fxy * fxy
+        ok = det > 1e-12 * np.maximum(fxx * fyy, 1e-300)
+        return np.where(ok, np.sqrt((fxx + fyy) / np.where(ok, det, 1.0)), np.nan)
 
     def beacon_lists(self, indices: tuple[int, ...]) -> BeaconLists:
         """Answer a :class:`~sedmag.protocol.RequestBeacons`: each sensor's beacons as
@@ -278,6 +289,32 @@ def _walk_receptions(sensors: np.ndarray, offsets: np.ndarray, head: np.ndarray,
             out[k] = rx
             rx = nxt[rx]
     return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _fisher_sums(positions: np.ndarray, head: np.ndarray, nxt: np.ndarray, w: np.ndarray,
+                 b: float, h2: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per sensor, the Fisher sums ``(fxx, fxy, fyy)`` of
+    :func:`~sedmag.bounds.position_crlb_ragged` over its reception chain, in the order
+    received (that function's ``bincount`` also adds each sensor's terms in that order,
+    from 0)."""
+    n = positions.shape[0]
+    fxx = np.zeros(n)
+    fxy = np.zeros(n)
+    fyy = np.zeros(n)
+    for i in range(n):
+        rx = head[i]
+        while rx >= 0:
+            ux = positions[i, 0] - w[rx, 0]
+            uy = positions[i, 1] - w[rx, 1]
+            d2 = (ux * ux + uy * uy) + h2
+            m = max(d2, 1e-12)
+            wt = b / (m * m)
+            fxx[i] += wt * (ux * ux)
+            fxy[i] += wt * ux * uy
+            fyy[i] += wt * (uy * uy)
+            rx = nxt[rx]
+    return fxx, fxy, fyy
 
 
 @dataclass
