@@ -49,6 +49,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+import numba
 import numpy as np
 from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
@@ -157,6 +158,50 @@ def _connected_by_components(n: int, indptr: np.ndarray, indices: np.ndarray,
     return ok
 
 
+@numba.njit(cache=True, nogil=True)
+def _connected_kernel(indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """Per sensor ``v``: is ``G_v`` (its neighbours and their mutual links) connected?
+
+    A breadth-first search over ``v``'s neighbours, one sensor at a time, that stops as
+    soon as it has reached them all (in a dense neighbourhood, after scanning a few
+    neighbours' lists): at most O(sum of degree^2) time like the triangle listing of
+    :func:`_connected_by_components` (the vectorized reference, kept for tests), and
+    O(max degree) memory instead of arrays over every triangle of the graph (1.4 GB at
+    30,000 sensors of the default grown layout)."""
+    n = indptr.shape[0] - 1
+    ok = np.ones(n, dtype=np.bool_)
+    local = np.full(n, -1, dtype=np.int64)
+    width = 1
+    for v in range(n):
+        width = max(width, indptr[v + 1] - indptr[v])
+    seen = np.zeros(width, dtype=np.bool_)
+    queue = np.empty(width, dtype=np.int64)
+    for v in range(n):
+        lo, hi = indptr[v], indptr[v + 1]
+        d = hi - lo
+        if d <= 1:
+            continue
+        for a in range(d):
+            local[indices[lo + a]] = a
+            seen[a] = False
+        seen[0] = True
+        queue[0] = 0
+        head, tail = 0, 1
+        while head < tail and tail < d:
+            u = indices[lo + queue[head]]
+            head += 1
+            for k in range(indptr[u], indptr[u + 1]):
+                b = local[indices[k]]
+                if b >= 0 and not seen[b]:
+                    seen[b] = True
+                    queue[tail] = b
+                    tail += 1
+        ok[v] = tail == d
+        for a in range(d):
+            local[indices[lo + a]] = -1
+    return ok
+
+
 def _lambda2(n: int, indptr: np.ndarray, indices: np.ndarray, rev: np.ndarray) -> np.ndarray:
     """lambda2 of every local Laplacian; +inf for degree 0 or 1 (connected by convention)."""
     deg = np.diff(indptr)
@@ -241,7 +286,7 @@ def hinge_sensors(links: csr_matrix, *, method: str = "components",
         raise ValueError(f"unknown method {method!r}; use one of {', '.join(_METHODS)}")
     structure = _structure(links)
     if method == "components":
-        return ~_connected_by_components(*structure)
+        return ~_connected_kernel(structure[1], structure[2])
     return ~(_lambda2(*structure) > tol)
 
 
@@ -386,9 +431,9 @@ def graph_reduction(links: csr_matrix, *, hinge: np.ndarray | None = None,
     neighbours not yet removed. The sequential pass is O(sum of degrees); the repair is
     one multi-source Dijkstra, O(E log N).
     """
-    n, indptr, indices, rev = _structure(links)
+    n, indptr, indices, _ = _structure(links)
     if hinge is None:
-        hinge = ~_connected_by_components(n, indptr, indices, rev)
+        hinge = ~_connected_kernel(indptr, indices)
     hinge = np.asarray(hinge, dtype=bool)
     if hinge.shape != (n,):
         raise ValueError(f"hinge must have shape ({n},), got {hinge.shape}")
