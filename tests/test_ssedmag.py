@@ -104,3 +104,18 @@ def test_sweeps_grid_plausibility_test_answers_as_the_full_scan(monkeypatch, see
                 get_planner("ssedmag-reduced", removed_margin_m=margin), seed=seed)
     assert len(seen) > 50 and True in seen
     assert margin > 10 or False in seen  # margin 20: r - m < 0, only neighbours can fail
+
+
+def test_a_failed_fix_is_followed_by_a_search_from_where_the_target_answered() -> None:
+    """Found by docs/fidelity.md's run (k = 4, 400 sensors, seed 1017): dropping a wrong
+    fix without searching the target left it unreached, so the next targets had no
+    parent and 230 removed sensors were still unlocalized before the sweep (1,182 J,
+    285 sweep visits). The drone now searches the target with WSA from the fix, where
+    it answered."""
+    from sedmag import LocalizationConfig
+
+    r = run_mission(Scenario(sensors=400, localization=LocalizationConfig(min_beacons=4)),
+                    get_planner("ssedmag-reduced"), seed=1017)
+    assert r.localized_ratio == 1.0
+    assert r.planner_info["removed_unlocalized_before_sweep"] < 30
+    assert r.energy_j < 400

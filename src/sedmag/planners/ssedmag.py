@@ -915,7 +915,7 @@ class _Ssedmag(_Sedmag):
         if gap <= self.options.merge_m:
             d = yield from self._visit_candidate(target, (a + b) / 2.0, gap)
             if self._fix_failed(target, d, one, two):
-                return None
+                return (yield from self._search_here(target, d))
             yield from self._settle(target, (a + b) / 2.0)
             return None
         ok_a, ok_b = self._plausible(target, a), self._plausible(target, b)
@@ -932,7 +932,7 @@ class _Ssedmag(_Sedmag):
                 chosen = b
             d_second = yield from self._visit_candidate(target, chosen, gap)
             if self._fix_failed(target, d_second, one, two):
-                return None
+                return (yield from self._search_here(target, d_second))
         yield from self._settle(target, chosen)
         return None
 
@@ -941,13 +941,22 @@ class _Ssedmag(_Sedmag):
         """Whether the two-beacon fix from waypoints ``one`` and ``two`` proved wrong: the
         target is still unlocalized and heard the drone's last beacon at the fix from
         farther than the sensor range (or not at all). The pair is then never used for
-        this target again, and nothing is believed of it, so that it is searched afresh
-        (a fix from circles that miss each other lies on the waypoints' line, and
-        beaconing there again and again only adds collinear beacons)."""
+        this target again, and the fix is not believed: the target is searched afresh
+        from where it answered (a fix from circles that miss each other lies on the
+        waypoints' line, and beaconing there again and again only adds collinear
+        beacons)."""
         if self.localized[target] or (d is not None and d <= self.drone.ground_sensor_range_m):
             return False
         self.failed_pairs.setdefault(target, set()).add((*one[:2], *two[:2]))
         return True
+
+    def _search_here(self, target: int, d: float | None) -> Step:
+        """After a failed fix: search ``target`` with WSA from here, where it reported
+        ``d`` (m), so that it is still reached (and can be the next targets' parent);
+        nothing if it did not answer at all (the final sweep searches it)."""
+        if d is not None:
+            yield from self._reach_from(target, self.drone.position, d)
+        return None
 
     def _visit_candidate(self, target: int, point: np.ndarray, gap: float, *,
                          last: bool = True) -> Generator[Action, Observation, float | None]:
