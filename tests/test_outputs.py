@@ -373,3 +373,30 @@ def test_planner_reports_whether_the_exact_order_is_reproducible():
     timed = run_mission(sc, get_planner("ssedmag", order_method="exact-dft",
                                         exact_time_limit_s=5.0), seed=4)
     assert timed.planner_info["reproducible"] is False
+
+
+def test_a_stop_inside_compiled_code_is_a_stop_not_a_crash(monkeypatch):
+    """A Ctrl-C while numba code calls back into Python (e.g. unpickling a cached
+    constant) reaches us as a SystemError caused by the KeyboardInterrupt; the study
+    runner counted it as a crashed mission (seen on a run of the whole suite)."""
+    import sedmag.study.tasks as tasks
+    from sedmag.errors import stop_signal_cause
+
+    def wrapped() -> SystemError:
+        try:
+            try:
+                raise KeyboardInterrupt
+            except KeyboardInterrupt as ki:
+                raise SystemError("returned a result with an exception set") from ki
+        except SystemError as exc:
+            return exc
+
+    assert isinstance(stop_signal_cause(wrapped()), KeyboardInterrupt)
+    assert stop_signal_cause(ValueError("a bug")) is None
+
+    def boom(task):
+        raise wrapped()
+
+    monkeypatch.setattr(tasks, "run_task", boom)
+    with pytest.raises(KeyboardInterrupt):
+        tasks.run_task_safe(type("Task", (), {"task_id": "t"})())

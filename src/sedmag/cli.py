@@ -38,7 +38,7 @@ from sedmag.config import (
     Scenario,
 )
 from sedmag.energy import ENERGY_MODELS, RotaryWing
-from sedmag.errors import OutputError, SedmagError
+from sedmag.errors import OutputError, SedmagError, stop_signal_cause
 from sedmag.io.shipped import SHIPPED_DEPLOYMENTS, resolve_deployment
 from sedmag.outputs import Output, check_outputs, recover_stale, write_outputs
 from sedmag.planners import get_planner, planner_names
@@ -520,6 +520,10 @@ def main(argv: list[str] | None = None) -> None:
         where = f"cannot write {exc.filename}: " if exc.filename else ""
         _fail(f"{where}{exc.strerror or exc}", 1)
     except Exception as exc:
+        cause = stop_signal_cause(exc)  # Ctrl-C inside compiled code (numba)
+        if cause is not None:
+            click.echo("sedmag: aborted", err=True)
+            sys.exit(128 + cause.signum if isinstance(cause, Interrupted) else 130)
         if os.environ.get("SEDMAG_TRACEBACK"):
             raise
         _fail(f"internal error: {type(exc).__name__}: {exc} (please report it; "

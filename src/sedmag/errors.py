@@ -2,7 +2,7 @@
 one line on stderr."""
 
 __all__ = ["SedmagError", "ConfigError", "ConfigTypeError", "DeploymentError", "PlannerError",
-           "OutputError"]
+           "OutputError", "stop_signal_cause"]
 
 
 class SedmagError(Exception):
@@ -27,3 +27,18 @@ class ConfigTypeError(ConfigError, TypeError):
 
 class OutputError(SedmagError):
     """An output file cannot be written (or two outputs name the same file)."""
+
+
+def stop_signal_cause(exc: BaseException) -> BaseException | None:
+    """The stop signal's exception (a ``KeyboardInterrupt`` or the CLI's ``Interrupted``,
+    any ``BaseException`` that is not an ``Exception``) in ``exc``'s chain of causes, or
+    None. A Ctrl-C that lands while compiled (numba) code calls back into Python
+    surfaces as a ``SystemError`` caused by it: that is a stop, not a crash."""
+    seen: set[int] = set()
+    cur: BaseException | None = exc
+    while cur is not None and id(cur) not in seen:
+        if not isinstance(cur, Exception):
+            return cur
+        seen.add(id(cur))
+        cur = cur.__cause__ or cur.__context__
+    return None

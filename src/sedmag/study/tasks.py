@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from sedmag.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
-from sedmag.errors import ConfigError, SedmagError
+from sedmag.errors import ConfigError, SedmagError, stop_signal_cause
 
 __all__ = ["MissionTask", "ROW_SCHEMA", "SCENARIO_KEYS", "WALL_TIME_FIELDS", "build_scenario",
            "file_sha256", "run_task", "run_task_safe", "task_id"]
@@ -282,5 +282,8 @@ def run_task_safe(task: MissionTask) -> tuple[str, str, Any]:
         return "ok", task.task_id, run_task(task)
     except SedmagError as exc:
         return "error", task.task_id, str(exc)
-    except Exception:  # a bug: hand its traceback to the parent, which re-raises
+    except Exception as exc:  # a bug: hand its traceback to the parent, which re-raises
+        stop = stop_signal_cause(exc)
+        if stop is not None:  # Ctrl-C inside compiled code: a stop, not a crash
+            raise stop from None
         return "crash", task.task_id, traceback.format_exc()
