@@ -492,6 +492,13 @@ def _sigint_policy() -> Iterator[None]:
             signal.signal(sig, handler)
 
 
+def _abort(stop: BaseException) -> None:
+    """A stop signal ended the command: one line, exit 128 + the signal's number (130 for
+    a Ctrl-C that arrived as a ``KeyboardInterrupt`` or click's ``Abort``)."""
+    click.echo("sedmag: aborted", err=True)
+    sys.exit(128 + stop.signum if isinstance(stop, Interrupted) else 130)
+
+
 def _fail(message: str, code: int) -> None:
     click.echo(f"sedmag: error: {' '.join(message.split())}", err=True)
     sys.exit(code)
@@ -504,12 +511,8 @@ def main(argv: list[str] | None = None) -> None:
         with _sigint_policy(), warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("default")
             cli.main(args=argv, prog_name="sedmag", standalone_mode=False)
-    except Interrupted as stop:
-        click.echo("sedmag: aborted", err=True)
-        sys.exit(128 + stop.signum)
-    except (KeyboardInterrupt, click.exceptions.Abort):
-        click.echo("sedmag: aborted", err=True)
-        sys.exit(130)
+    except (Interrupted, KeyboardInterrupt, click.exceptions.Abort) as stop:
+        _abort(stop)
     except click.ClickException as exc:
         _fail(exc.format_message(), exc.exit_code)
     except SedmagError as exc:
@@ -522,8 +525,7 @@ def main(argv: list[str] | None = None) -> None:
     except Exception as exc:
         cause = stop_signal_cause(exc)  # Ctrl-C inside compiled code (numba)
         if cause is not None:
-            click.echo("sedmag: aborted", err=True)
-            sys.exit(128 + cause.signum if isinstance(cause, Interrupted) else 130)
+            _abort(cause)
         if os.environ.get("SEDMAG_TRACEBACK"):
             raise
         _fail(f"internal error: {type(exc).__name__}: {exc} (please report it; "
