@@ -119,3 +119,49 @@ def test_a_failed_fix_is_followed_by_a_search_from_where_the_target_answered() -
     assert r.localized_ratio == 1.0
     assert r.planner_info["removed_unlocalized_before_sweep"] < 30
     assert r.energy_j < 400
+
+
+_DEFERRED_CASES = [
+    ("ssedmag", {}, {}, 0),
+    ("ssedmag", {}, {"drones": 3}, 1),
+    ("ssedmag", {"beacon_ranges": "ramp"}, {}, 2),
+    ("ssedmag-reduced", {}, {}, 3),
+    ("ssedmag-reduced", {}, {"drones": 4, "layout": "clustered"}, 4),
+    ("ssedmag-reduced", {"serve_removed": True}, {}, 5),
+    ("ssedmag-reduced", {"removed_dop_m": None}, {"beacon_loss": 0.1}, 6),
+    ("ssedmag-reduced", {}, {"min_beacons": 4}, 7),
+]
+
+
+@pytest.mark.parametrize(("name", "options", "setup", "seed"), _DEFERRED_CASES)
+def test_deferred_estimate_fetches_fly_the_same_mission(monkeypatch, name, options, setup,
+                                                       seed) -> None:
+    """While the order is flown the drone fetches only the estimates it reads (anchors
+    and the target; issue 13). Fetching every stale estimate at every fetch, as before,
+    must give the same mission: the same trace, metrics and planner facts."""
+    from sedmag import LocalizationConfig
+    from sedmag.planners import ssedmag
+
+    k = setup.pop("min_beacons", 3)
+    scenario = Scenario(sensors=240, localization=LocalizationConfig(min_beacons=k), **setup)
+    calls = {"deferred": 0, "smaller": 0}
+    scope = ssedmag._Ssedmag._refresh_scope
+
+    def counted(self, serving):
+        got = scope(self, serving)
+        calls["deferred"] += self.deferring
+        calls["smaller"] += got.size < np.count_nonzero(self.stale)
+        return got
+
+    monkeypatch.setattr(ssedmag._Ssedmag, "_refresh_scope", counted)
+    fast = run_mission(scenario, get_planner(name, **options), seed=seed)
+    monkeypatch.setattr(ssedmag._Ssedmag, "_refresh_scope",
+                        lambda self, serving: np.flatnonzero(self.stale))
+    full = run_mission(scenario, get_planner(name, **options), seed=seed)
+    assert calls["deferred"] > 100 and calls["smaller"] > 20  # the deferral did happen
+    assert fast.trace_csv() == full.trace_csv()
+    a, b = fast.metrics(), full.metrics()
+    for m in (a, b):
+        m.pop("wall_time_s")
+        m.pop("planning_time_s")
+    assert a == b

@@ -231,7 +231,8 @@ class World:
         sensors = np.asarray(sensors, dtype=np.int64)
         todo = sensors[self._stale[sensors]]
         if todo.size:
-            todo = np.unique(todo)
+            if todo.size > 1 and not bool(np.all(todo[1:] > todo[:-1])):
+                todo = np.unique(todo)  # planners mostly ask sorted and distinct
             offsets, w, s = self._gather(todo)
             self._estimates[todo] = trilaterate_ragged(
                 offsets, w, s, self._h, iterations=self._scenario.localization.solver_iterations)

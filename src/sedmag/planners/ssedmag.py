@@ -71,7 +71,7 @@ import numpy as np
 
 from sedmag.graph import graph_reduction
 from sedmag.grid import BallGrid
-from sedmag.localization import can_localize
+from sedmag.localization import can_localize_ragged
 from sedmag.ordering import visiting_order
 from sedmag.planners.balancing import PREDICTORS, balance_cells
 from sedmag.planners.base import DroneControl, first_contact
@@ -317,6 +317,9 @@ class _Ssedmag(_Sedmag):
         # while the final sweep tests every sensor (beliefs fixed): a grid over the
         # believed positions, for _plausible (issue 13; same answers, see there)
         self._belief_grid: tuple[BallGrid, np.ndarray] | None = None
+        # while the visiting order is flown: fetch only the estimates the drone reads
+        # (see _refresh_scope)
+        self.deferring = False
 
     # --- what the drone learns -----------------------------------------------------
 
@@ -347,10 +350,11 @@ class _Ssedmag(_Sedmag):
             self.log[i] = [(float(x), float(y), float(d)) for x, y, d in rows.tolist()]
         return None
 
-    def _refresh(self) -> Step:
+    def _refresh(self, *serving: int) -> Step:
         """Fetch the estimates of localized sensors that heard a beacon since the last
-        fetch."""
-        todo = np.flatnonzero(self.stale)
+        fetch and that the drone may read before the next fetch (:meth:`_refresh_scope`;
+        ``serving``: the sensors it is reaching now)."""
+        todo = self._refresh_scope(serving)
         if todo.size == 0:
             return None
         report = yield from self.drone.estimates(todo)
@@ -358,6 +362,24 @@ class _Ssedmag(_Sedmag):
         self.belief[todo[ok]] = report.positions[ok]
         self.stale[todo] = False
         return None
+
+    def _refresh_scope(self, serving: tuple[int, ...]) -> np.ndarray:
+        """The stale sensors :meth:`_refresh` fetches: all of them, except while the
+        visiting order is flown (:attr:`deferring`), when only the anchors (the tests of
+        Fig. 2 and the parent choice read them) and ``serving`` are fetched. There the
+        drone reads no other estimate: another sensor's is read once it is a target (it
+        is then ``serving``), or in the final sweep, whose first fetch takes every stale
+        sensor. Each estimate is solved afresh from every beacon the sensor holds, so a
+        fetch deferred to the fetch before the first read returns what fetching at every
+        fetch would have left there: the same decisions and results, with fewer solves
+        (issue 13; 45 % of ssedmag's solves at 2,000 sensors were of sensors not read
+        before their next beacon). A test flies missions both ways and compares them."""
+        if not self.deferring:
+            return np.flatnonzero(self.stale)
+        wanted = self.stale & self.anchor
+        for i in serving:
+            wanted[i] = self.stale[i]
+        return np.flatnonzero(wanted)
 
     # --- the mission ---------------------------------------------------------------
 
@@ -404,11 +426,13 @@ class _Ssedmag(_Sedmag):
             kept, np.diff(self.tables.links.indptr))], minlength=n)
         d0 = heard.distance_of(root)
         assert d0 is not None  # the root is chosen among the first beacon's hearers
+        self.deferring = True
         yield from self._reach_from(root, heard.position, d0)
         yield from self._reached(root)
         for target in index[order.order[1:]].tolist():
             yield from self.reach(int(target))
             yield from self._reached(int(target))
+        self.deferring = False
         # each drone sweeps its cell as soon as its order is flown: waiting for the others
         # (a border sensor may yet localize from their beacons) cost latency at every M
         if self.options.reduced:
@@ -453,7 +477,7 @@ class _Ssedmag(_Sedmag):
             self.pending[u] -= 1
             if self.kept[u] or self.pending[u] > 0 or not self.served[u]:
                 continue
-            yield from self._refresh()
+            yield from self._refresh(u)
             if self.options.serve_removed:
                 if not self._trusted(u):
                     self.counts["served_removed"] += 1
@@ -476,7 +500,7 @@ class _Ssedmag(_Sedmag):
         self.counts["geometry_beacons"] += 1
         yield from self.drone.move(self._offset_point(u, weak), u)
         yield from self.drone.beacon(self.drone.range_covering(0.0), u)
-        yield from self._refresh()
+        yield from self._refresh(u)
         return None
 
     def _weak_axis(self, u: int, limit_m: float) -> np.ndarray | None:
@@ -710,8 +734,8 @@ class _Ssedmag(_Sedmag):
         if ok:
             pts = np.asarray([e[:2] for e in near])
             tol = self.drone.brief.localization.collinearity_tol_m
-            ok = bool(can_localize(pts[None], np.ones((1, len(near)), dtype=bool), k,
-                                   max(tol, self.options.min_baseline_m))[0])
+            ok = bool(can_localize_ragged(np.array([0, len(near)]), pts, k,
+                                          max(tol, self.options.min_baseline_m))[0])
         cache[target] = (key, log, ok)
         return ok
 
@@ -727,7 +751,7 @@ class _Ssedmag(_Sedmag):
             Action, Observation, bool | None]:
         """Cases 1 and 2 of the module docstring; None when neither applies."""
         yield from self._sync(np.array([target]))
-        yield from self._refresh()
+        yield from self._refresh(target)
         if self._trusted(target):
             if count:
                 self.counts["indirect"] += 1
@@ -822,7 +846,7 @@ class _Ssedmag(_Sedmag):
             yield from self.drone.move(self.belief[target], target)
             yield from self._ask(target, self.drone.ground_sensor_range_m)
             self.stale[target] = True
-            yield from self._refresh()
+            yield from self._refresh(target)
             if self._trusted(target):
                 return None
         parent = self._best_parent(target)
@@ -842,14 +866,14 @@ class _Ssedmag(_Sedmag):
         return None
 
     def _adopt(self, target: int) -> Step:
-        yield from self._refresh()
+        yield from self._refresh(target)
         if self.options.fly_to_localized and not np.isnan(self.belief[target, 0]):
             yield from self.drone.move(self.belief[target], target)
             self.searched[target] = True
             if self.options.beacon_at_localized:
                 yield from self._ask(target, self.drone.ground_sensor_range_m)
                 self.stale[target] = True
-                yield from self._refresh()
+                yield from self._refresh(target)
         self.anchor[target] = True
         return None
 
@@ -909,7 +933,7 @@ class _Ssedmag(_Sedmag):
 
     def _two_beacon(self, target: int, one: tuple[float, float, float],
                     two: tuple[float, float, float]) -> Step:
-        yield from self._refresh()
+        yield from self._refresh(target)
         a, b = circle_candidates(one[:2], one[2], two[:2], two[2])
         gap = float(np.linalg.norm(a - b))
         if gap <= self.options.merge_m:
@@ -925,7 +949,7 @@ class _Ssedmag(_Sedmag):
         chosen = a
         if d_first is None or d_first > gap / 2.0:  # the wrong candidate (paper Fig. 4)
             self.counts["second_candidate"] += 1
-            yield from self._refresh()
+            yield from self._refresh(target)
             if self.localized[target] and not np.isnan(self.belief[target, 0]):
                 chosen = self.belief[target].copy()  # its own estimate beats candidate b
             else:
@@ -1000,7 +1024,7 @@ class _Ssedmag(_Sedmag):
 
     def _settle(self, target: int, at: np.ndarray) -> Step:
         """Take the target's own estimate if it localized, else the point ``at`` (m)."""
-        yield from self._refresh()
+        yield from self._refresh(target)
         if not self.localized[target] or np.isnan(self.belief[target, 0]):
             self.belief[target] = at
         self.anchor[target] = True
