@@ -186,3 +186,38 @@ def test_compiled_local_connectivity_equals_the_triangle_listing(n, side, seed):
     structure = _structure(geometric(n, side, 5.0, seed))
     want = _connected_by_components(*structure)
     assert np.array_equal(_connected_kernel(structure[1], structure[2]), want)
+
+
+@settings(max_examples=60, deadline=None)
+@given(n=st.integers(2, 120), side=st.floats(10.0, 80.0), seed=st.integers(0, 10_000),
+       hinge_share=st.floats(0.0, 0.6))
+def test_compiled_removal_rule_makes_the_reference_loops_moves(n, side, seed,
+                                                              hinge_share) -> None:
+    """The paper's sequential rule, compiled (issue 13), removes the same sensors in the
+    same order and fixes the same neighbours as the Python loop it replaced, from any
+    hinge verdicts (random ones too, so every branch of the rule is taken)."""
+    from sedmag.graph import _paper_rule, _paper_rule_reference, _structure
+
+    links = geometric(n, side, 12.59, seed)
+    _, indptr, indices, _ = _structure(links)
+    hinge = np.random.default_rng(seed).random(n) < hinge_share
+    removed, removal = _paper_rule(n, indptr, indices, hinge)
+    want_removed, want_removal = _paper_rule_reference(n, indptr, indices, hinge)
+    assert removed.tolist() == want_removed.tolist()
+    assert removal.tolist() == want_removal
+
+
+def test_removal_rule_keeps_a_sensor_left_with_one_live_neighbour() -> None:
+    """Sensors 3, 4 and 5 each see three hinge sensors (0-2), so removing them fixes
+    nobody; sensor 9 is then left with one live neighbour (10) and must stay, and removing
+    10 fixes 9 (the highest degree) and 6, 7. Both forms of the rule agree."""
+    from sedmag.graph import _paper_rule, _paper_rule_reference, _structure
+
+    edges = [(h, x) for h in (0, 1, 2) for x in (3, 4, 5)] + [(x, 9) for x in (3, 4, 5)]
+    edges += [(9, 10), (10, 6), (10, 7), (10, 8)]
+    _, indptr, indices, _ = _structure(graph(11, edges))
+    hinge = np.isin(np.arange(11), (0, 1, 2))
+    for rule in (_paper_rule, _paper_rule_reference):
+        removed, removal = rule(11, indptr, indices, hinge)
+        assert np.flatnonzero(removed).tolist() == [3, 4, 5, 10]
+        assert list(removal) == [3, 4, 5, 10]

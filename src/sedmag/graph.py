@@ -336,7 +336,67 @@ class GraphReduction:
 
 
 def _paper_rule(n: int, indptr: np.ndarray, indices: np.ndarray,
-                hinge: np.ndarray) -> tuple[np.ndarray, list[int]]:
+                hinge: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The paper's sequential removal rule, compiled (:func:`_paper_rule_kernel`): the
+    same visits in the same order as :func:`_paper_rule_reference` (tested), without a
+    Python loop over every sensor (about 1.2 s at 100,000 sensors of mean degree 24)."""
+    deg = np.diff(indptr).astype(np.int64)
+    order = np.lexsort((np.arange(n), deg))
+    order = np.ascontiguousarray(order[~hinge[order]], dtype=np.int64)
+    return _paper_rule_kernel(order, np.ascontiguousarray(indptr, dtype=np.int64),
+                              np.ascontiguousarray(indices, dtype=np.int64), deg,
+                              hinge.astype(np.bool_))
+
+
+@numba.njit(cache=True, nogil=True)
+def _paper_rule_kernel(order: np.ndarray, indptr: np.ndarray, indices: np.ndarray,
+                       deg: np.ndarray, fixed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_paper_rule_reference` over the non-hinge sensors ``order`` (by increasing
+    degree, ties by index); ``fixed`` starts as the hinge verdicts and is updated in
+    place. Each sensor's neighbours are taken by decreasing degree, ties by index."""
+    n = indptr.shape[0] - 1
+    removed = np.zeros(n, dtype=np.bool_)
+    removal = np.empty(order.shape[0], dtype=np.int64)
+    count = 0
+    width = 1
+    for v in range(n):
+        width = max(width, indptr[v + 1] - indptr[v])
+    live = np.empty(width, dtype=np.int64)
+    key = np.empty(width, dtype=np.int64)
+    for v in order:
+        if fixed[v] or deg[v] < 2:
+            continue
+        k = 0
+        for j in range(indptr[v], indptr[v + 1]):
+            u = indices[j]
+            if not removed[u]:
+                live[k] = u
+                key[k] = -deg[u] * n + u  # distinct: decreasing degree, then index
+                k += 1
+        if k < 2:
+            continue
+        removed[v] = True
+        removal[count] = v
+        count += 1
+        want = 3
+        for j in range(k):
+            want -= fixed[live[j]]
+        if want <= 0:
+            continue
+        by = np.argsort(key[:k])
+        for j in range(k):
+            u = live[by[j]]
+            if not fixed[u]:
+                fixed[u] = True
+                want -= 1
+                if want == 0:
+                    break
+    return removed, removal[:count]
+
+
+def _paper_rule_reference(n: int, indptr: np.ndarray, indices: np.ndarray,
+                          hinge: np.ndarray) -> tuple[np.ndarray, list[int]]:
+    """The paper's rule as a Python loop (the reference of :func:`_paper_rule`)."""
     deg = np.diff(indptr)
     deg_l = deg.tolist()
     fixed = hinge.tolist()
