@@ -18,7 +18,11 @@ the same missions on another source tree (e.g. ``git worktree add /tmp/sedmag-1b
 ``--warm-max-n`` sensors the process also flies the same mission a second time
 (``warm_cpu_s``): the first pays the one-off loading of numba's cached kernels. The fitted
 exponent is the slope of log(CPU s) against log(N) by least squares over the sizes that
-finished.
+finished. Each source tree's numba start-up is measured once, in a process of its own
+(the first call of one small cached kernel after the imports), so the first mission's
+time can be split into that one-off cost and the mission. ``--drones`` and ``--layout``
+set the scenario (the 1,000,000-sensor stretch of issue 13 flies 100 drones over a
+uniform field).
 """
 
 from __future__ import annotations
@@ -41,8 +45,9 @@ _CHILD = r"""
 import json, resource, sys, time
 from sedmag import Scenario, get_planner, run_mission
 planner, n, side, seed = sys.argv[1], int(sys.argv[2]), float(sys.argv[3]), int(sys.argv[4])
+drones, layout = int(sys.argv[6]), sys.argv[7]
 square = ((0.0, 0.0), (side, 0.0), (side, side), (0.0, side))
-scenario = Scenario(sensors=n, region=square)
+scenario = Scenario(sensors=n, region=square, drones=drones, layout=layout)
 p = get_planner(planner)
 c0, w0 = time.process_time(), time.perf_counter()
 r = run_mission(scenario, p, seed=seed)
@@ -59,15 +64,36 @@ print(json.dumps(out))
 """
 
 
-def run_one(src: str, planner: str, n: int, timeout_s: float, warm_max_n: int = 0) -> dict:
+# numba's one-off start-up in a fresh process, after the imports a mission makes: the
+# first call of one small cached kernel (the first mission of a process pays this once)
+_NUMBA_STARTUP = r"""
+import json, time
+import numpy as np
+from sedmag import Scenario, get_planner, run_mission
+from sedmag.localization import can_localize_ragged
+c0, w0 = time.process_time(), time.perf_counter()
+can_localize_ragged(np.array([0, 3]), np.zeros((3, 2)), 3, 0.05)
+print(json.dumps({"cpu_s": time.process_time() - c0, "wall_s": time.perf_counter() - w0}))
+"""
+
+
+def numba_startup(src: str) -> dict:
+    """:data:`_NUMBA_STARTUP` in a fresh process on the source tree ``src``."""
+    proc = subprocess.run([sys.executable, "-c", _NUMBA_STARTUP], capture_output=True,
+                          text=True, env=dict(os.environ, PYTHONPATH=src), check=True)
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def run_one(src: str, planner: str, n: int, timeout_s: float, warm_max_n: int = 0,
+            drones: int = 1, layout: str = "grown") -> dict:
     """One mission in a fresh process on the source tree ``src`` (and, up to
     ``warm_max_n`` sensors, the same mission again in that process: ``warm_cpu_s``)."""
     env = dict(os.environ, PYTHONPATH=src)
     side = math.sqrt(n / DENSITY)
     try:
         proc = subprocess.run([sys.executable, "-c", _CHILD, planner, str(n), str(side),
-                               str(SEED), str(warm_max_n)], capture_output=True, text=True,
-                              env=env, timeout=timeout_s)
+                               str(SEED), str(warm_max_n), str(drones), layout],
+                              capture_output=True, text=True, env=env, timeout=timeout_s)
     except subprocess.TimeoutExpired:
         return {"status": f"over {timeout_s:.0f} s"}
     if proc.returncode != 0:
@@ -93,17 +119,19 @@ def measure(args: argparse.Namespace) -> None:
                             f"{platform.processor() or platform.machine()}, "
                             f"Python {platform.python_version()}",
                  "load_average_at_start": os.getloadavg(), "density": DENSITY,
-                 "seed": SEED, "rows": []}
+                 "seed": SEED, "drones": args.drones, "layout": args.layout, "rows": []}
     trees = [("new", here, args.sizes)]
     if args.old_src:
         trees.append(("old", args.old_src, [n for n in args.sizes if n in args.old_sizes]))
+    out["numba_startup"] = {label: numba_startup(src) for label, src, _ in trees}
     for planner in args.planners:
         for label, src, sizes in trees:
             for n in sizes:
                 if n > args.max_n.get(planner, 10**9):
                     continue
                 row = {"code": label, "planner": planner, "n": n,
-                       **run_one(src, planner, n, args.timeout, args.warm_max_n)}
+                       **run_one(src, planner, n, args.timeout, args.warm_max_n,
+                                 args.drones, args.layout)}
                 out["rows"].append(row)
                 print(json.dumps(row), flush=True)
                 if row["status"] != "ok":
@@ -119,7 +147,8 @@ def report(path: str, figure: str | None, table: bool) -> None:
     if table:
         sizes = sorted({r["n"] for r in rows})
         print(f"Measured {data['date_utc']} on {data['machine']} (load average at start "
-              f"{', '.join(f'{x:.1f}' for x in data['load_average_at_start'])}).\n")
+              f"{', '.join(f'{x:.1f}' for x in data['load_average_at_start'])}); "
+              f"{data.get('drones', 1)} drone(s), {data.get('layout', 'grown')} layout.\n")
         print("| planner | code | " + " | ".join(f"{n:,}" for n in sizes)
               + " | exponent (CPU) |")
         print("|---|---|" + "---|" * len(sizes) + "---|")
@@ -159,6 +188,10 @@ def report(path: str, figure: str | None, table: bool) -> None:
             for r in warm:
                 print(f"| {r['planner']} | {r['code']} | {r['n']:,} | {r['cpu_s']:.2f} | "
                       f"{r['warm_cpu_s']:.2f} |")
+        for code, t in data.get("numba_startup", {}).items():
+            print(f"\nnumba's start-up in a fresh process ({code} code; the first call of "
+                  f"one small cached kernel after the imports): {t['cpu_s']:.2f} CPU s, "
+                  f"{t['wall_s']:.2f} s wall.")
     if figure:
         import matplotlib
 
@@ -204,6 +237,8 @@ def main() -> None:
     ap.add_argument("--plot", default=None, help="report on this results file instead")
     ap.add_argument("--figure", default=None)
     ap.add_argument("--table", action="store_true")
+    ap.add_argument("--drones", type=int, default=1)
+    ap.add_argument("--layout", default="grown", help="deployment layout (e.g. uniform)")
     args = ap.parse_args()
     if args.plot:
         report(args.plot, args.figure, args.table)

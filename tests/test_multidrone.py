@@ -321,3 +321,21 @@ def test_drones_left_without_sensors_do_not_hold_the_others(tmp_path, name):
     assert r.localized_ratio == 1.0
     assert sum(d.sensors_assigned or 0 for d in r.per_drone) == 4
     assert sum(d.sensors_assigned == 0 for d in r.per_drone) >= 2
+
+
+def test_the_drones_share_one_graph_reduction(monkeypatch) -> None:
+    """Every drone holds the same Hello tables, so the reduction is computed once per
+    mission and shared read-only (issue 13: ten drones computed it ten times over the
+    whole field)."""
+    from sedmag import graph
+
+    calls = []
+    real = graph.graph_reduction
+
+    def counted(links, **kw):
+        calls.append(links.shape[0])
+        return real(links, **kw)
+
+    monkeypatch.setattr(graph, "graph_reduction", counted)
+    r = run_mission(Scenario(sensors=240, drones=4), get_planner("ssedmag-reduced"), seed=3)
+    assert calls == [240] and r.localized_ratio == 1.0

@@ -29,12 +29,16 @@ from __future__ import annotations
 
 from collections.abc import Generator
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from functools import cached_property
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 from scipy.sparse import csr_matrix
 
 from sedmag.config import DroneConfig, LocalizationConfig, RadioConfig
+
+if TYPE_CHECKING:
+    from sedmag.graph import GraphReduction
 
 __all__ = [
     "MissionBrief",
@@ -197,6 +201,20 @@ class NeighbourTables:
     def link_lengths(self, i: int) -> np.ndarray:
         """Estimated lengths (m) of sensor ``i``'s links, aligned with ``neighbours(i)``."""
         return self.links.data[self.links.indptr[i]:self.links.indptr[i + 1]]
+
+    @cached_property
+    def reduction(self) -> GraphReduction:
+        """The paper's graph reduction of these tables
+        (:func:`sedmag.graph.graph_reduction`), computed on first use and then shared
+        (read-only): every drone of a mission holds the same tables and would compute the
+        same reduction over the whole field (issue 13: with 10 drones on 100,000
+        sensors, the ten reductions took 9.4 of the mission's 88 CPU s)."""
+        from sedmag.graph import graph_reduction
+
+        out = graph_reduction(self.links)
+        for a in (out.fixed, out.hinge, out.removal_order, out.restored):
+            _frozen(a)
+        return out
 
 
 @dataclass(frozen=True)

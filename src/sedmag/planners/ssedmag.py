@@ -69,7 +69,6 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from sedmag.graph import graph_reduction
 from sedmag.grid import BallGrid
 from sedmag.localization import can_localize_ragged
 from sedmag.ordering import visiting_order
@@ -397,7 +396,7 @@ class _Ssedmag(_Sedmag):
         heard = yield from self._first_contact()
         info: dict[str, Any] = {}
         if self.options.reduced:
-            reduction = graph_reduction(self.tables.links)
+            reduction = self.tables.reduction  # shared by the drones (computed once)
             kept = reduction.fixed.copy()
             info.update(fixed_sensors=int(kept.sum()), restored=int(reduction.restored.size),
                         paper_rule_components=reduction.paper_components)
