@@ -62,6 +62,7 @@ sensor left, so the mission ends 100 % localized on a connected deployment.
 from __future__ import annotations
 
 import math
+from collections import defaultdict
 from collections.abc import Generator
 from dataclasses import dataclass
 from functools import partial
@@ -296,14 +297,25 @@ class _Ssedmag(_Sedmag):
                  rng: np.random.Generator) -> None:
         super().__init__(options, brief, rng)
         self.drone = _LoggingDrone(brief, self._log)
-        self.log: list[list[tuple[float, float, float]]] = []
+        # sensor -> the beacons it heard from this drone (x, y, measured distance, m);
+        # only sensors that heard one have an entry (a list per sensor was 64 MB per
+        # drone at 1,000,000 sensors)
+        self.log: defaultdict[int, list[tuple[float, float, float]]] = defaultdict(list)
         self.localized = np.zeros(0, dtype=bool)
         self.stale = np.zeros(0, dtype=bool)
+        # the stale sensors, kept incrementally for _refresh_scope (entries whose flag
+        # was cleared since are skipped there): flagged since its last call, and left
+        # unfetched by it
+        self._stale_new: list[int] = []
+        self._stale_deferred: set[int] = set()
         self.counts = {"indirect": 0, "two_beacon": 0, "wsa": 0, "second_candidate": 0,
                        "served_removed": 0,
                        "geometry_beacons": 0, "aimed_launch": 0}
         self.kept = np.zeros(0, dtype=bool)
         self.anchor = np.zeros(0, dtype=bool)  # positions the drone relies on
+        # the same, in the order anchored: the first _anchor_count entries of a buffer
+        self._anchors = np.zeros(16, dtype=np.int64)
+        self._anchor_count = 0
         self.pending = np.zeros(0, dtype=np.int64)
         self.served = np.zeros(0, dtype=bool)
         self.searched = np.zeros(0, dtype=bool)  # targets the drone reached by search
@@ -330,7 +342,28 @@ class _Ssedmag(_Sedmag):
         if heard.newly_localized.size:
             self.localized[heard.newly_localized] = True
         # every localized hearer re-solves with the new beacon: its estimate is stale
-        self.stale[heard.sensors[self.localized[heard.sensors]]] = True
+        self._mark_stale(heard.sensors[self.localized[heard.sensors]].tolist())
+
+    def _mark_stale(self, sensors: list[int]) -> None:
+        self.stale[sensors] = True
+        self._stale_new.extend(sensors)
+
+    def _anchor(self, target: int) -> None:
+        """From now on the drone relies on ``target``'s position."""
+        if not self.anchor[target]:
+            self.anchor[target] = True
+            if self._anchor_count == self._anchors.shape[0]:
+                self._anchors = np.resize(self._anchors, 2 * self._anchor_count)
+            self._anchors[self._anchor_count] = target
+            self._anchor_count += 1
+
+    def _known(self, target: int) -> np.ndarray:
+        """The sensors whose position the drone relies on and that are localized, other
+        than ``target``, in the order anchored (their tests of Fig. 2 are order-free):
+        from the list of anchors, not a scan of every sensor (issue 13: with many drones
+        each drone anchors a small part of the field)."""
+        known = self._anchors[:self._anchor_count]
+        return known[self.localized[known] & (known != target)]
 
     def _sync(self, indices: np.ndarray) -> Step:
         """With several drones, learn what ``indices`` heard from the *other* drones too:
@@ -373,12 +406,23 @@ class _Ssedmag(_Sedmag):
         fetch would have left there: the same decisions and results, with fewer solves
         (issue 13; 45 % of ssedmag's solves at 2,000 sensors were of sensors not read
         before their next beacon). A test flies missions both ways and compares them."""
+        stale, anchor = self.stale, self.anchor
+        new, self._stale_new = self._stale_new, []
+        deferred = self._stale_deferred
         if not self.deferring:
-            return np.flatnonzero(self.stale)
-        wanted = self.stale & self.anchor
-        for i in serving:
-            wanted[i] = self.stale[i]
-        return np.flatnonzero(wanted)
+            todo = {i for i in new if stale[i]}
+            todo.update(i for i in deferred if stale[i])
+            deferred.clear()
+        else:
+            todo = set()
+            for i in set(new):
+                if stale[i]:
+                    (todo if anchor[i] else deferred).add(i)
+            for i in serving:
+                if stale[i]:
+                    todo.add(i)
+                    deferred.discard(i)
+        return np.asarray(sorted(todo), dtype=np.int64)
 
     # --- the mission ---------------------------------------------------------------
 
@@ -386,7 +430,7 @@ class _Ssedmag(_Sedmag):
         self.tables = yield from self.drone.hello()
         n = self.tables.size
         self.belief = np.full((n, 2), np.nan)
-        self.log = [[] for _ in range(n)]
+        self.log = defaultdict(list)
         self.localized = np.zeros(n, dtype=bool)
         self.stale = np.zeros(n, dtype=bool)
         self.anchor = np.zeros(n, dtype=bool)
@@ -608,8 +652,7 @@ class _Ssedmag(_Sedmag):
         (3, 72). None when the drone knows no position to test against."""
         r = self.drone.ground_sensor_range_m
         m = self.options.margin_m
-        known = np.flatnonzero(self.anchor & self.localized)
-        known = known[known != target]
+        known = self._known(target)
         if known.size == 0:
             return None
         angles = np.linspace(0.0, 2.0 * math.pi, 72, endpoint=False)
@@ -710,7 +753,7 @@ class _Ssedmag(_Sedmag):
         if not self._geometry_ok(target):
             return False
         if self._consistent(target):
-            self.anchor[target] = True
+            self._anchor(target)
         return bool(self.anchor[target])
 
     def _geometry_ok(self, target: int) -> bool:
@@ -844,7 +887,7 @@ class _Ssedmag(_Sedmag):
         if self.localized[target] and self._consistent(target):
             yield from self.drone.move(self.belief[target], target)
             yield from self._ask(target, self.drone.ground_sensor_range_m)
-            self.stale[target] = True
+            self._mark_stale([target])
             yield from self._refresh(target)
             if self._trusted(target):
                 return None
@@ -871,9 +914,9 @@ class _Ssedmag(_Sedmag):
             self.searched[target] = True
             if self.options.beacon_at_localized:
                 yield from self._ask(target, self.drone.ground_sensor_range_m)
-                self.stale[target] = True
+                self._mark_stale([target])
                 yield from self._refresh(target)
-        self.anchor[target] = True
+        self._anchor(target)
         return None
 
     def _two_waypoints(self, target: int) -> tuple[tuple[float, float, float],
@@ -898,8 +941,7 @@ class _Ssedmag(_Sedmag):
         m = self.options.margin_m if margin_m is None else margin_m
         if self._belief_grid is not None:
             return self._plausible_near(target, point, r, m)
-        known = np.flatnonzero(self.anchor & self.localized)
-        known = known[known != target]
+        known = self._known(target)
         if known.size == 0:
             return True
         dist = np.linalg.norm(self.belief[known] - point, axis=1)
@@ -1026,6 +1068,6 @@ class _Ssedmag(_Sedmag):
         yield from self._refresh(target)
         if not self.localized[target] or np.isnan(self.belief[target, 0]):
             self.belief[target] = at
-        self.anchor[target] = True
+        self._anchor(target)
         self.searched[target] = True
         return None
