@@ -208,3 +208,18 @@ def test_grown_fields_are_connected_at_scale():
     pts = grown_positions(20_000, region, np.random.default_rng(3), range_m=R)
     assert shapely.contains_xy(region, pts[:, 0], pts[:, 1]).all()
     assert is_connected(unit_disk_graph(pts, R))
+
+
+def test_a_generated_field_with_more_links_than_supported_is_refused(monkeypatch) -> None:
+    """The links of a generated field are counted once it is drawn: a clustered field
+    has more than the uniform estimate checked before the draw (issue 13 raised the
+    limits to 1,000,000 sensors and 15,000,000 links)."""
+    import sedmag.deployment as dep
+
+    # 480 uniform sensors in 100 m x 100 m: about 5,700 links expected
+    monkeypatch.setattr(dep, "MAX_LINKS", 6500)
+    field = generate_deployment(480, SQUARE, "grown", R, np.random.default_rng(1))
+    assert field.ids.size == 480  # 5,785 links: under the limit
+    with pytest.raises(DeploymentError, match=r"the clustered field of 480 sensors has \d+ "
+                                              r"neighbour links .* at most 6500"):
+        generate_deployment(480, SQUARE, "clustered", R, np.random.default_rng(1))

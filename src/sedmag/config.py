@@ -30,16 +30,17 @@ DEFAULT_REGION: tuple[tuple[float, float], ...] = ((0.0, 0.0), (100.0, 0.0), (10
 #: Reception models of :class:`RadioConfig` (see its ``reception`` attribute).
 RECEPTION_MODELS = ("measured", "disk")
 
-#: The largest field a mission accepts (generated or loaded), sensors. The scalable code
-#: paths are measured up to 1e5 sensors (docs/algorithms.md); beyond that memory, not
-#: an algorithm, is the limit, so more is refused instead of attempted.
-MAX_SENSORS = 100_000
+#: The largest field a mission accepts (generated or loaded), sensors. Missions are
+#: measured up to 1e6 sensors (docs/scale.md: 100 drones on a uniform field at the
+#: paper's density, a few GB for most planners); beyond that memory, not an algorithm,
+#: is the limit, so more is refused instead of attempted.
+MAX_SENSORS = 1_000_000
 
 #: The most sensor-to-sensor links a field may have (both the neighbour tables and the
-#: radio's state grow with them): 100,000 sensors at a mean degree of 100, about 0.5 GB.
-#: A dense field (``--sensors 20000 --region-size 100``, mean degree ~1000) is refused
-#: before it is drawn instead of exhausting memory.
-MAX_LINKS = 5_000_000
+#: radio's state grow with them): 1,000,000 uniform sensors at the paper's density have
+#: about 12 million (mean degree 24). A dense field (``--sensors 30000 --region-size
+#: 100``, mean degree ~1500) is refused before it is drawn instead of exhausting memory.
+MAX_LINKS = 15_000_000
 
 #: The largest |coordinate| of a region vertex or sensor, m (10,000 km: any planar frame
 #: on Earth). Larger values are refused so that areas and distances stay finite.

@@ -322,7 +322,13 @@ def generate_deployment(n: int, region: shapely.Polygon, layout: str, range_m: f
         raise DeploymentError(f"layout={layout!r} is unknown; use one of {', '.join(draws)}")
     for _ in range(max_resamples):
         positions = draw(n, region, rng)
-        if is_connected(unit_disk_graph(positions, range_m)):
+        graph = unit_disk_graph(positions, range_m)
+        if graph.nnz // 2 > MAX_LINKS:  # clustered fields have more than expected_links
+            raise DeploymentError(
+                f"the {layout} field of {n} sensors has {graph.nnz // 2} neighbour links at "
+                f"range {range_m:.2f} m; at most {MAX_LINKS} are supported: use fewer "
+                f"sensors or a larger region")
+        if is_connected(graph):
             return Deployment(np.arange(n, dtype=np.int64), positions, region)
     density = n / region.area
     raise DeploymentError(
