@@ -223,3 +223,20 @@ def test_a_generated_field_with_more_links_than_supported_is_refused(monkeypatch
     with pytest.raises(DeploymentError, match=r"the clustered field of 480 sensors has \d+ "
                                               r"neighbour links .* at most 6500"):
         generate_deployment(480, SQUARE, "clustered", R, np.random.default_rng(1))
+
+
+def test_a_loaded_field_too_large_for_its_drones_is_refused(monkeypatch, tmp_path) -> None:
+    """Every drone keeps state for every sensor: drones x sensors is capped for loaded
+    fields too (issue 13), with the one-line message of generated ones."""
+    import sedmag.config as config
+    from sedmag import Scenario
+    from sedmag.errors import ConfigError
+    from sedmag.simulator import build_deployment
+
+    path = tmp_path / "field.txt"
+    path.write_text("".join(f"{i} {5.0 * (i % 5)} {5.0 * (i // 5)}\n" for i in range(25)))
+    scenario = Scenario(deployment_file=str(path), drones=3)
+    assert build_deployment(scenario, np.random.default_rng(0)).size == 25
+    monkeypatch.setattr(config, "MAX_DRONE_SENSORS", 60)
+    with pytest.raises(ConfigError, match="drones=3 over 25 sensors.*at most 60 drone-sensor"):
+        build_deployment(scenario, np.random.default_rng(0))

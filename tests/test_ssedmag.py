@@ -142,6 +142,7 @@ def test_deferred_estimate_fetches_fly_the_same_mission(monkeypatch, name, optio
     from sedmag import LocalizationConfig
     from sedmag.planners import ssedmag
 
+    setup = dict(setup)  # the parameter list is shared by reruns
     k = setup.pop("min_beacons", 3)
     scenario = Scenario(sensors=240, localization=LocalizationConfig(min_beacons=k), **setup)
     calls = {"deferred": 0, "smaller": 0}
@@ -165,3 +166,32 @@ def test_deferred_estimate_fetches_fly_the_same_mission(monkeypatch, name, optio
         m.pop("wall_time_s")
         m.pop("planning_time_s")
     assert a == b
+
+
+def test_with_several_drones_removed_sensors_are_not_deferred(monkeypatch) -> None:
+    """Another drone's beacons change a sensor's estimate without making it stale for
+    this drone, and _reached reads a removed neighbour's estimate as last fetched: with
+    several drones those stay eager, so their estimates are fetched when the eager rule
+    fetched them. (Single-drone reduced missions defer them: their beacons all come from
+    the one drone.)"""
+    from sedmag.planners import ssedmag
+
+    scope = ssedmag._Ssedmag._refresh_scope
+    seen = {"checked": 0, "single": 0}
+
+    def checked(self, serving):
+        got = scope(self, serving)
+        if self.deferring:
+            left = [i for i in self._stale_deferred if self.stale[i] and not self.kept[i]]
+            if self.drone.brief.drone_count > 1:
+                assert not left
+                seen["checked"] += 1
+            elif left:
+                seen["single"] += 1
+        return got
+
+    monkeypatch.setattr(ssedmag._Ssedmag, "_refresh_scope", checked)
+    for drones in (4, 1):
+        run_mission(Scenario(sensors=240, drones=drones), get_planner("ssedmag-reduced"),
+                    seed=2)
+    assert seen["checked"] > 100 and seen["single"] > 10

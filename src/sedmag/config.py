@@ -19,8 +19,8 @@ from sedmag.errors import ConfigError, ConfigTypeError
 from sedmag.validation import Interval, Limit, OneOf, check_fields
 
 __all__ = ["RadioConfig", "DroneConfig", "LocalizationConfig", "Scenario", "DEFAULT_REGION",
-           "MAX_SENSORS", "MAX_LINKS", "MAX_COORDINATE_M", "MAX_SIGMA_DB", "LAYOUTS",
-           "polygon_area", "expected_links"]
+           "MAX_SENSORS", "MAX_LINKS", "MAX_DRONE_SENSORS", "MAX_COORDINATE_M", "MAX_SIGMA_DB",
+           "LAYOUTS", "polygon_area", "expected_links", "check_drone_sensors"]
 
 #: The paper's monitoring area: 100 m x 100 m, as polygon vertices (m).
 DEFAULT_REGION: tuple[tuple[float, float], ...] = ((0.0, 0.0), (100.0, 0.0), (100.0, 100.0),
@@ -32,8 +32,8 @@ RECEPTION_MODELS = ("measured", "disk")
 
 #: The largest field a mission accepts (generated or loaded), sensors. Missions are
 #: measured up to 1e6 sensors (docs/scale.md: 100 drones on a uniform field at the
-#: paper's density, a few GB for most planners); beyond that memory, not an algorithm,
-#: is the limit, so more is refused instead of attempted.
+#: paper's density, 3.7-15.1 GB peak); beyond that memory, not an algorithm, is the
+#: limit, so more is refused instead of attempted.
 MAX_SENSORS = 1_000_000
 
 #: The most sensor-to-sensor links a field may have (both the neighbour tables and the
@@ -41,6 +41,11 @@ MAX_SENSORS = 1_000_000
 #: about 12 million (mean degree 24). A dense field (``--sensors 30000 --region-size
 #: 100``, mean degree ~1500) is refused before it is drawn instead of exhausting memory.
 MAX_LINKS = 15_000_000
+
+#: The most drone-sensor pairs a mission may have (drones x sensors): each drone keeps
+#: state for every sensor of the field (some 30 bytes each), so 100 drones over
+#: 1,000,000 sensors, the largest mission measured (docs/scale.md), hold about 3 GB.
+MAX_DRONE_SENSORS = 100_000_000
 
 #: The largest |coordinate| of a region vertex or sensor, m (10,000 km: any planar frame
 #: on Earth). Larger values are refused so that areas and distances stay finite.
@@ -61,6 +66,14 @@ MAX_DRONE_POWER_DBM = 0.0
 def _require(ok: bool, message: str) -> None:
     if not ok:
         raise ConfigError(message)
+
+
+def check_drone_sensors(drones: int, sensors: int) -> None:
+    """Refuse a mission of more than :data:`MAX_DRONE_SENSORS` drone-sensor pairs."""
+    _require(drones * sensors <= MAX_DRONE_SENSORS,
+             f"drones={drones} over {sensors} sensors: every drone keeps state for every "
+             f"sensor, and at most {MAX_DRONE_SENSORS} drone-sensor pairs are supported "
+             f"(100 drones over 1,000,000 sensors): use fewer drones or sensors")
 
 
 def polygon_area(points: Sequence[tuple[float, float]]) -> float:
@@ -353,6 +366,8 @@ class Scenario:
                 _require(count <= MAX_SENSORS,
                          f"density_per_m2={self.density_per_m2:g} over {area:g} m^2 gives "
                          f"{count:.3g} sensors; at most {MAX_SENSORS} are supported")
+            if count <= MAX_SENSORS:
+                check_drone_sensors(self.drones, round(count))
             links = expected_links(round(count), area, self.radio.sensor_range_m) \
                 if area > 0 else 0.0
             _require(links <= MAX_LINKS,

@@ -322,12 +322,16 @@ def generate_deployment(n: int, region: shapely.Polygon, layout: str, range_m: f
         raise DeploymentError(f"layout={layout!r} is unknown; use one of {', '.join(draws)}")
     for _ in range(max_resamples):
         positions = draw(n, region, rng)
-        graph = unit_disk_graph(positions, range_m)
-        if graph.nnz // 2 > MAX_LINKS:  # clustered fields have more than expected_links
+        # counted before the links are built: a clustered or hotspot field has more than
+        # the uniform estimate checked before the draw (expected_links)
+        tree = cKDTree(positions)
+        links = int(tree.count_neighbors(tree, range_m) - n) // 2
+        if links > MAX_LINKS:
             raise DeploymentError(
-                f"the {layout} field of {n} sensors has {graph.nnz // 2} neighbour links at "
+                f"the {layout} field of {n} sensors has {links} neighbour links at "
                 f"range {range_m:.2f} m; at most {MAX_LINKS} are supported: use fewer "
                 f"sensors or a larger region")
+        graph = unit_disk_graph(positions, range_m)
         if is_connected(graph):
             return Deployment(np.arange(n, dtype=np.int64), positions, region)
     density = n / region.area

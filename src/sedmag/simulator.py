@@ -33,7 +33,7 @@ import numpy as np
 import shapely
 from scipy.sparse import coo_matrix, csr_matrix, triu
 
-from sedmag.config import DEFAULT_REGION, DroneConfig, Scenario
+from sedmag.config import DEFAULT_REGION, DroneConfig, Scenario, check_drone_sensors
 from sedmag.deployment import Deployment, generate_deployment, load_deployment, unit_disk_graph
 from sedmag.energy import leg_lengths, paper_energy_j, rotary_wing_energy_j
 from sedmag.errors import ConfigError, ConfigTypeError, PlannerError
@@ -405,8 +405,11 @@ def build_deployment(scenario: Scenario, rng: np.random.Generator) -> Deployment
                 raise ConfigError(f"{path}: a GeoJSON deployment needs the local frame's "
                                   f"origin (Scenario.origin or --origin LAT,LON); "
                                   f"sedmag.io.geo.points_centroid gives the points' centre")
-            return load_deployment_geojson(path, r, origin=scenario.origin, region=region)
-        return load_deployment(path, r, region=region)
+            loaded = load_deployment_geojson(path, r, origin=scenario.origin, region=region)
+        else:
+            loaded = load_deployment(path, r, region=region)
+        check_drone_sensors(scenario.drones, loaded.size)
+        return loaded
     region = region or make_region(DEFAULT_REGION)
     n = scenario.sensors
     if scenario.density_per_m2 is not None:

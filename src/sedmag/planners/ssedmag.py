@@ -331,6 +331,7 @@ class _Ssedmag(_Sedmag):
         # while the visiting order is flown: fetch only the estimates the drone reads
         # (see _refresh_scope)
         self.deferring = False
+        self._eager_removed = np.zeros(0, dtype=bool)  # fetched eagerly besides anchors
 
     # --- what the drone learns -----------------------------------------------------
 
@@ -405,8 +406,14 @@ class _Ssedmag(_Sedmag):
         fetch deferred to the fetch before the first read returns what fetching at every
         fetch would have left there: the same decisions and results, with fewer solves
         (issue 13; 45 % of ssedmag's solves at 2,000 sensors were of sensors not read
-        before their next beacon). A test flies missions both ways and compares them."""
-        stale, anchor = self.stale, self.anchor
+        before their next beacon). A test flies missions both ways and compares them.
+
+        With several drones a sensor's estimate also changes with the other drones'
+        beacons, which do not make it stale here, so a later fetch can differ: a target
+        is re-learnt first (:meth:`_sync`) either way, but :meth:`_reached` reads a
+        removed neighbour's estimate as last fetched, so those stay eager too
+        (``_eager_removed``)."""
+        stale, anchor, removed = self.stale, self.anchor, self._eager_removed
         new, self._stale_new = self._stale_new, []
         deferred = self._stale_deferred
         if not self.deferring:
@@ -417,7 +424,8 @@ class _Ssedmag(_Sedmag):
             todo = set()
             for i in set(new):
                 if stale[i]:
-                    (todo if anchor[i] else deferred).add(i)
+                    eager = anchor[i] or (removed.size > 0 and removed[i])
+                    (todo if eager else deferred).add(i)
             for i in serving:
                 if stale[i]:
                     todo.add(i)
@@ -469,6 +477,9 @@ class _Ssedmag(_Sedmag):
             kept, np.diff(self.tables.links.indptr))], minlength=n)
         d0 = heard.distance_of(root)
         assert d0 is not None  # the root is chosen among the first beacon's hearers
+        if self.options.reduced and self.drone.brief.drone_count > 1 and (
+                self.options.serve_removed or self.options.removed_dop_m is not None):
+            self._eager_removed = ~kept  # _reached reads them (see _refresh_scope)
         self.deferring = True
         yield from self._reach_from(root, heard.position, d0)
         yield from self._reached(root)
