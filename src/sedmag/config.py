@@ -366,8 +366,7 @@ class Scenario:
                 _require(count <= MAX_SENSORS,
                          f"density_per_m2={self.density_per_m2:g} over {area:g} m^2 gives "
                          f"{count:.3g} sensors; at most {MAX_SENSORS} are supported")
-            if count <= MAX_SENSORS:
-                check_drone_sensors(self.drones, round(count))
+            check_drone_sensors(self.drones, round(count))
             links = expected_links(round(count), area, self.radio.sensor_range_m) \
                 if area > 0 else 0.0
             _require(links <= MAX_LINKS,

@@ -279,13 +279,16 @@ def _grow_kernel(out: np.ndarray, placed: int, n: int, cands: np.ndarray, head: 
     return placed, used
 
 
-def unit_disk_graph(positions: np.ndarray, range_m: float) -> csr_matrix:
+def unit_disk_graph(positions: np.ndarray, range_m: float, *,
+                    tree: cKDTree | None = None) -> csr_matrix:
     """Symmetric CSR adjacency (weights = true distances, m) of sensors within ``range_m``.
 
-    Built with a KD-tree (``query_pairs``): O(N log N), no N x N matrix.
+    Built with a KD-tree (``query_pairs``): O(N log N), no N x N matrix. ``tree``: a
+    KD-tree of ``positions`` already built (e.g. by :func:`_link_count`).
     """
     n = positions.shape[0]
-    pairs = cKDTree(positions).query_pairs(range_m, output_type="ndarray")
+    tree = cKDTree(positions) if tree is None else tree
+    pairs = tree.query_pairs(range_m, output_type="ndarray")
     if pairs.size == 0:
         return csr_matrix((n, n))
     i, j = pairs[:, 0], pairs[:, 1]
@@ -293,6 +296,12 @@ def unit_disk_graph(positions: np.ndarray, range_m: float) -> csr_matrix:
     m = coo_matrix((np.concatenate([w, w]), (np.concatenate([i, j]), np.concatenate([j, i]))),
                    shape=(n, n))
     return m.tocsr()
+
+
+def _link_count(tree: cKDTree, range_m: float) -> int:
+    """Links (unordered pairs within ``range_m``) among the points of ``tree``, counted
+    without building them."""
+    return int(tree.count_neighbors(tree, range_m) - tree.n) // 2
 
 
 def is_connected(graph: csr_matrix) -> bool:
@@ -325,13 +334,13 @@ def generate_deployment(n: int, region: shapely.Polygon, layout: str, range_m: f
         # counted before the links are built: a clustered or hotspot field has more than
         # the uniform estimate checked before the draw (expected_links)
         tree = cKDTree(positions)
-        links = int(tree.count_neighbors(tree, range_m) - n) // 2
+        links = _link_count(tree, range_m)
         if links > MAX_LINKS:
             raise DeploymentError(
                 f"the {layout} field of {n} sensors has {links} neighbour links at "
                 f"range {range_m:.2f} m; at most {MAX_LINKS} are supported: use fewer "
                 f"sensors or a larger region")
-        graph = unit_disk_graph(positions, range_m)
+        graph = unit_disk_graph(positions, range_m, tree=tree)
         if is_connected(graph):
             return Deployment(np.arange(n, dtype=np.int64), positions, region)
     density = n / region.area
@@ -457,11 +466,12 @@ def checked_deployment(ids: np.ndarray, positions: np.ndarray, range_m: float, *
     outside = ~shapely.contains_xy(region, positions[:, 0], positions[:, 1])
     if outside.any():
         raise DeploymentError(f"{path}: {int(outside.sum())} sensors lie outside the region")
-    pairs = int(cKDTree(positions).count_neighbors(cKDTree(positions), range_m) - len(ids))
-    if pairs // 2 > MAX_LINKS:
-        raise DeploymentError(f"{path}: the sensors have {pairs // 2} neighbour links at range "
+    tree = cKDTree(positions)
+    links = _link_count(tree, range_m)
+    if links > MAX_LINKS:
+        raise DeploymentError(f"{path}: the sensors have {links} neighbour links at range "
                               f"{range_m:.2f} m; at most {MAX_LINKS} are supported")
-    graph = unit_disk_graph(positions, range_m)
+    graph = unit_disk_graph(positions, range_m, tree=tree)
     if not is_connected(graph):
         count, _ = connected_components(graph, directed=False)
         raise DeploymentError(

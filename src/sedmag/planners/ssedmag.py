@@ -424,8 +424,7 @@ class _Ssedmag(_Sedmag):
             todo = set()
             for i in set(new):
                 if stale[i]:
-                    eager = anchor[i] or (removed.size > 0 and removed[i])
-                    (todo if eager else deferred).add(i)
+                    (todo if anchor[i] or removed[i] else deferred).add(i)
             for i in serving:
                 if stale[i]:
                     todo.add(i)
@@ -477,9 +476,12 @@ class _Ssedmag(_Sedmag):
             kept, np.diff(self.tables.links.indptr))], minlength=n)
         d0 = heard.distance_of(root)
         assert d0 is not None  # the root is chosen among the first beacon's hearers
-        if self.options.reduced and self.drone.brief.drone_count > 1 and (
-                self.options.serve_removed or self.options.removed_dop_m is not None):
-            self._eager_removed = ~kept  # _reached reads them (see _refresh_scope)
+        # with several drones, the removed sensors whose estimates _reached reads are
+        # fetched eagerly (see _refresh_scope)
+        reads_removed = self.options.serve_removed or self.options.removed_dop_m is not None
+        multi = self.drone.brief.drone_count > 1
+        self._eager_removed = ~kept if self.options.reduced and multi and reads_removed \
+            else np.zeros(n, dtype=bool)
         self.deferring = True
         yield from self._reach_from(root, heard.position, d0)
         yield from self._reached(root)
