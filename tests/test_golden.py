@@ -4,8 +4,13 @@ must be explained by the commit that regenerates the file:
 
     SEDMAG_REGEN_GOLDEN=1 .venv/bin/python -m pytest tests/test_golden.py   # or make golden
 
-Floats are compared to 1e-9 relative (platform rounding), everything else exactly;
-wall-time fields (``*_time_s``) are left out.
+Floats are compared to 1e-6 relative, everything else exactly; wall-time fields
+(``*_time_s``) are left out. The float tolerance is for the platform, not for the code:
+numpy's SIMD loops and OpenBLAS pick kernels by CPU, so the same code and seed give
+floats that differ in their last digits between machines (up to 2.5e-8 relative, in the
+location errors, between the machine that wrote this table and an AMD EPYC without
+AVX-512 on 2026-12-17; every count, and so every decision of a planner, was the same).
+A change of results moves a metric by far more than 1e-6, and every integer exactly.
 """
 
 from __future__ import annotations
@@ -43,7 +48,7 @@ def _differences(want: Any, got: Any, where: str = "") -> list[str]:
         return [d for i, (a, b) in enumerate(zip(want, got, strict=True))
                 for d in _differences(a, b, f"{where}[{i}]")]
     if isinstance(want, float) and isinstance(got, float):
-        return [] if math.isclose(want, got, rel_tol=1e-9, abs_tol=1e-12) else [
+        return [] if math.isclose(want, got, rel_tol=1e-6, abs_tol=1e-12) else [
             f"{where}: {want!r} -> {got!r}"]
     return [] if want == got else [f"{where}: {want!r} -> {got!r}"]
 
