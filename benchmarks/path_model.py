@@ -16,7 +16,7 @@ import numpy as np
 
 from sedmag import Scenario, get_planner, run_mission
 from sedmag.analysis import expected_path_per_target, paper_expected_path
-from sedmag.config import RadioConfig
+from sedmag.core.config import RadioConfig
 
 AREA_M2 = 1e4
 

@@ -70,7 +70,7 @@ _NUMBA_STARTUP = r"""
 import json, time
 import numpy as np
 from sedmag import Scenario, get_planner, run_mission
-from sedmag.localization import can_localize_ragged
+from sedmag.physics.localization import can_localize_ragged
 c0, w0 = time.process_time(), time.perf_counter()
 can_localize_ragged(np.array([0, 3]), np.zeros((3, 2)), 3, 0.05)
 print(json.dumps({"cpu_s": time.process_time() - c0, "wall_s": time.perf_counter() - w0}))

@@ -1,6 +1,6 @@
 """Compiled kernels as they were before a speed-up, kept as bit-exact references for tests.
 
-``trilaterate_kernel_before`` is ``sedmag.localization._trilaterate_kernel`` at commit
+``trilaterate_kernel_before`` is ``sedmag.physics.localization._trilaterate_kernel`` at commit
 1be6f85 (before the normal-equation sums were carried between iterations, issue 13
 round 2): the new kernel must return the same bits on every input.
 """
@@ -12,7 +12,12 @@ import math
 import numba
 import numpy as np
 
-from sedmag.localization import _MIN_DISTANCE_M, _SCOUT_ITERATIONS, _STEP_TOL_M, _WAYPOINT_STARTS
+from sedmag.physics.localization import (
+    _MIN_DISTANCE_M,
+    _SCOUT_ITERATIONS,
+    _STEP_TOL_M,
+    _WAYPOINT_STARTS,
+)
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
 

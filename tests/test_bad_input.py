@@ -22,9 +22,9 @@ from sedmag import (
     get_planner,
     run_mission,
 )
-from sedmag.errors import ConfigTypeError, DeploymentError
+from sedmag.core.errors import ConfigTypeError, DeploymentError
+from sedmag.core.validation import Interval, OneOf
 from sedmag.planners import PLANNERS, planner_names, planner_options
-from sedmag.validation import Interval, OneOf
 
 SMALL = ["--sensors", "20", "--region-size", "30"]
 

@@ -10,7 +10,7 @@ import sedmag.simulator as simulator
 from cheats import STOLEN, CachingPeeker, Honest, Peeker, RangeProber
 from sedmag import RadioConfig, Scenario, run_mission
 from sedmag.checks import PlannerCheckError, check_planner
-from sedmag.radio import measure_distance
+from sedmag.physics.radio import measure_distance
 
 SMALL = ((0.0, 0.0), (60.0, 0.0), (60.0, 60.0), (0.0, 60.0))
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sedmag import RadioConfig, Scenario, get_planner, run_mission
-from sedmag.bounds import position_crlb
+from sedmag.physics.bounds import position_crlb
 
 RADIO = RadioConfig()
 
@@ -42,8 +42,8 @@ def test_the_maximum_likelihood_fit_attains_the_bound_on_a_good_geometry():
     matches the bound within 5 %, about 4 standard errors of an RMSE from 4,000 draws
     (1 / sqrt(2 * 4000) = 1.1 %); an estimator off by a factor, or a bound with the
     wrong Fisher information, fails."""
-    from sedmag.localization import trilaterate
-    from sedmag.radio import measure_distance
+    from sedmag.physics.localization import trilaterate
+    from sedmag.physics.radio import measure_distance
 
     angles = np.linspace(0.0, 2 * math.pi, 8, endpoint=False)
     truth = np.array([2.0, -1.0])
@@ -67,8 +67,8 @@ def test_missions_report_the_bound():
 
 
 def test_ragged_bound_equals_the_padded_one():
-    from sedmag.bounds import position_crlb_ragged
-    from sedmag.localization import pad_ragged, ragged_offsets
+    from sedmag.physics.bounds import position_crlb_ragged
+    from sedmag.physics.localization import pad_ragged, ragged_offsets
 
     rng = np.random.default_rng(2)
     counts = np.array([3, 1, 6, 2])

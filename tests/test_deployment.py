@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import shapely
 
+from sedmag.core.errors import DeploymentError
 from sedmag.deployment import (
     clustered_positions,
     generate_deployment,
@@ -14,7 +15,6 @@ from sedmag.deployment import (
     uniform_positions,
     unit_disk_graph,
 )
-from sedmag.errors import DeploymentError
 from sedmag.regions import grid_sectors, grid_shape, make_region
 
 R = 12.59
@@ -228,9 +228,9 @@ def test_a_generated_field_with_more_links_than_supported_is_refused(monkeypatch
 def test_a_loaded_field_too_large_for_its_drones_is_refused(monkeypatch, tmp_path) -> None:
     """Every drone keeps state for every sensor: drones x sensors is capped for loaded
     fields too (issue 13), with the one-line message of generated ones."""
-    import sedmag.config as config
+    import sedmag.core.config as config
     from sedmag import Scenario
-    from sedmag.errors import ConfigError
+    from sedmag.core.errors import ConfigError
     from sedmag.simulator import build_deployment
 
     path = tmp_path / "field.txt"

@@ -13,7 +13,7 @@ from tests.conftest import ActionSpy
 
 from sedmag import DroneConfig, Scenario, get_planner, run_mission
 from sedmag.checks import check_planner
-from sedmag.errors import SedmagError
+from sedmag.core.errors import SedmagError
 from sedmag.planners.dreams import local_mst_links
 
 

@@ -9,8 +9,9 @@ import pytest
 
 from sedmag import DroneConfig, Scenario, get_planner, run_mission
 from sedmag.cli import main
-from sedmag.energy import RotaryWing, paper_energy_j, rotary_wing_energy_j
-from sedmag.errors import ConfigError
+from sedmag.core.config import RotaryWing
+from sedmag.core.errors import ConfigError
+from sedmag.physics.energy import paper_energy_j, rotary_wing_energy_j
 
 ZENG = RotaryWing()
 

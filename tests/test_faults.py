@@ -15,7 +15,7 @@ from scipy.sparse import csr_matrix
 from contract import assert_refused, run_in_process
 from sedmag import ConfigError, DroneConfig, Scenario, get_planner, run_mission
 from sedmag.checks import check_planner, check_result, without_wall_times
-from sedmag.errors import ConfigTypeError
+from sedmag.core.errors import ConfigTypeError
 from sedmag.faults import HEARTBEAT_TIMEOUT_S, parse_drone_failure
 from sedmag.planners.sectors import reachable_from, reassign_lost
 from sedmag.protocol import Gather, Hello, MoveTo, Post

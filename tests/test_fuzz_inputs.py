@@ -41,11 +41,11 @@ _REAL_RUN_MISSION = sedmag.simulator.run_mission
 
 
 def _stand_in(scenario, planner, *, seed, **_):
-    from sedmag.validation import check_planner_object, check_seed
+    from sedmag.core.validation import check_planner_object, check_seed
 
     check_planner_object(planner)
     check_seed(seed)
-    area = 1e4 if scenario.region is None else sedmag.config.polygon_area(scenario.region)
+    area = 1e4 if scenario.region is None else sedmag.core.config.polygon_area(scenario.region)
     count = scenario.sensors if scenario.density_per_m2 is None else \
         scenario.density_per_m2 * area
     if scenario.deployment_file is not None or count <= 30:
@@ -191,8 +191,8 @@ def test_deployment_files_keep_the_contract(parse_only, data):
 @settings(max_examples=300, deadline=None, derandomize=True)
 @given(data=file_bytes)
 def test_load_deployment_raises_only_deployment_errors(data):
+    from sedmag.core.errors import DeploymentError
     from sedmag.deployment import load_deployment
-    from sedmag.errors import DeploymentError
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "d.txt"

@@ -5,7 +5,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
-from sedmag.grid import BallGrid
+from sedmag.physics.grid import BallGrid
 
 
 @settings(max_examples=80, deadline=None)

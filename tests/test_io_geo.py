@@ -11,7 +11,7 @@ from pyproj import Geod
 
 from sedmag import Scenario, get_planner, run_mission
 from sedmag.cli import main
-from sedmag.errors import ConfigError, DeploymentError
+from sedmag.core.errors import ConfigError, DeploymentError
 from sedmag.io.geo import (
     LocalFrame,
     estimates_geojson,

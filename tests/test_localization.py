@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.optimize import least_squares
 
-from sedmag.localization import (
+from sedmag.physics.localization import (
     _trilaterate_reference,
     can_localize,
     can_localize_ragged,

@@ -16,7 +16,7 @@ from scipy.spatial import cKDTree
 
 from sedmag import Scenario, get_planner, run_mission
 from sedmag.checks import check_planner, without_wall_times
-from sedmag.errors import PlannerError
+from sedmag.core.errors import PlannerError
 from sedmag.planners.balancing import balance_cells, predict_cell_time
 from sedmag.planners.sectors import allocate_roots, graph_cells, repair_cells, split_sensors
 from sedmag.protocol import Gather, Post

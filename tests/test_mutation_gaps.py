@@ -13,9 +13,9 @@ import pytest
 from tests.conftest import SMALL_REGION, ActionSpy
 
 from sedmag import Scenario, get_planner, run_mission
-from sedmag.config import RadioConfig
-from sedmag.errors import PlannerError
-from sedmag.radio import hears
+from sedmag.core.config import RadioConfig
+from sedmag.core.errors import PlannerError
+from sedmag.physics.radio import hears
 from sedmag.simulator import build_deployment
 
 
@@ -219,10 +219,10 @@ def test_the_two_slope_loss_at_exactly_8_m_is_the_free_space_value():
     """The near (free-space) branch includes d = 8 m (kills
     ``radio.x_path_loss_db__mutmut_30``, ``<=`` -> ``<``: the slopes differ by 0.24 dB
     there)."""
-    from sedmag.radio import _FREE_SPACE_1M_DB, path_loss_db
+    from sedmag.core.pathloss import FREE_SPACE_1M_DB, path_loss_db
 
     two = RadioConfig(two_slope=True)
-    assert float(path_loss_db(8.0, two)) == pytest.approx(_FREE_SPACE_1M_DB + 20 * np.log10(8))
+    assert float(path_loss_db(8.0, two)) == pytest.approx(FREE_SPACE_1M_DB + 20 * np.log10(8))
 
 
 def test_wsa_gives_up_at_the_launch_when_both_candidates_are_silent():
@@ -285,11 +285,11 @@ def test_wsa_gives_up_at_the_launch_when_both_probes_are_silent():
 def test_the_two_slope_inverse_at_the_reference_loss_is_8_m():
     """The inverse's near branch includes the loss at 8 m (kills
     ``radio.x__inverse_path_loss__mutmut_32``, ``<=`` -> ``<``)."""
-    from sedmag.radio import _FREE_SPACE_1M_DB, _inverse_path_loss
+    from sedmag.core.pathloss import FREE_SPACE_1M_DB, inverse_path_loss
 
     two = RadioConfig(two_slope=True)
-    loss_at_8 = _FREE_SPACE_1M_DB + 20 * np.log10(8.0)
-    assert float(_inverse_path_loss(loss_at_8, two)) == pytest.approx(8.0)
+    loss_at_8 = FREE_SPACE_1M_DB + 20 * np.log10(8.0)
+    assert float(inverse_path_loss(loss_at_8, two)) == pytest.approx(8.0)
 
 
 class _ShortBeacon:

@@ -18,7 +18,7 @@ import pytest
 import sedmag.ordering
 from contract import run_in_process
 from sedmag import Scenario, get_planner, run_mission
-from sedmag.errors import OutputError
+from sedmag.core.errors import OutputError
 from sedmag.ordering import exact_dft_order
 from sedmag.outputs import (
     STAGING_PREFIX,
@@ -380,7 +380,7 @@ def test_a_stop_inside_compiled_code_is_a_stop_not_a_crash(monkeypatch):
     constant) reaches us as a SystemError caused by the KeyboardInterrupt; the study
     runner counted it as a crashed mission (seen on a run of the whole suite)."""
     import sedmag.study.tasks as tasks
-    from sedmag.errors import stop_signal_cause
+    from sedmag.core.errors import stop_signal_cause
 
     def wrapped() -> SystemError:
         try:

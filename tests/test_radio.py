@@ -7,16 +7,14 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from sedmag.config import DroneConfig, RadioConfig, Scenario
-from sedmag.errors import ConfigError
-from sedmag.radio import (
+from sedmag.core.config import DroneConfig, RadioConfig, Scenario
+from sedmag.core.errors import ConfigError
+from sedmag.core.pathloss import path_loss_db, power_for_range, range_for_power
+from sedmag.physics.radio import (
     distance_from_rss,
     ground_to_slant,
     measure_distance,
     measure_rss_dbm,
-    path_loss_db,
-    power_for_range,
-    range_for_power,
     slant_to_ground,
 )
 
@@ -103,7 +101,7 @@ def test_bad_radio_values_are_rejected(kwargs):
 def test_measured_reception_hears_with_the_shadowing_chance(extra_db, chance):
     """A receiver whose path loss exceeds the budget by ``extra_db`` hears with chance
     Phi(-extra_db / sigma); 5 binomial standard errors of tolerance."""
-    from sedmag.radio import hears
+    from sedmag.physics.radio import hears
 
     rng = np.random.default_rng(3)
     range_m = 12.0
@@ -115,7 +113,7 @@ def test_measured_reception_hears_with_the_shadowing_chance(extra_db, chance):
 
 
 def test_disk_reception_hears_by_true_distance():
-    from sedmag.radio import hears
+    from sedmag.physics.radio import hears
 
     disk = RadioConfig(reception="disk")
     true = np.array([5.0, 12.0, 12.5])
@@ -125,7 +123,7 @@ def test_disk_reception_hears_by_true_distance():
 
 
 def test_candidate_range_covers_six_sigma_of_shadowing():
-    from sedmag.radio import candidate_range
+    from sedmag.physics.radio import candidate_range
 
     far = candidate_range(12.0, RADIO)
     assert path_loss_db(far, RADIO) - path_loss_db(12.0, RADIO) == pytest.approx(

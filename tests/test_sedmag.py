@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from sedmag import Scenario, get_planner, run_mission
-from sedmag.config import LocalizationConfig, RadioConfig
+from sedmag.core.config import LocalizationConfig, RadioConfig
 
 #: Largest RMSE / CRLB one SEDMAG mission may show: the tuning missions' maximum plus one
 #: sd (tests/calibration/bands.json, seeds 100-119).
@@ -61,7 +61,7 @@ def test_exact_order_on_a_small_field():
 
 
 def test_high_altitude_still_localizes_but_less_accurately():
-    from sedmag.config import DroneConfig
+    from sedmag.core.config import DroneConfig
 
     low = [run_mission(Scenario(sensors=160), get_planner("sedmag"), seed=s).rmse_m
            for s in range(3)]

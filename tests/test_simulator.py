@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 import sedmag
 from sedmag import Scenario, get_planner, run_mission
 from sedmag.checks import check_planner
-from sedmag.errors import PlannerError
+from sedmag.core.errors import PlannerError
 from sedmag.protocol import Beacon, MoveTo
 
 SRC = pathlib.Path(sedmag.__file__).parent
@@ -261,7 +261,7 @@ def test_flat_reception_store_keeps_every_sensors_beacons_in_order(seed, beacons
         assert [tuple(r) for r in rows.tolist()] == want[s]
     assert world.received().tolist() == [len(x) for x in want]
     # the compiled CRLB walk gives the bits of the ragged numpy bound on the same lists
-    from sedmag.bounds import position_crlb_ragged
+    from sedmag.physics.bounds import position_crlb_ragged
 
     offsets, w, _ = world._gather(np.arange(world.size))
     at = rng.uniform(0, 100, (world.size, 2))

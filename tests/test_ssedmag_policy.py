@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from sedmag import RadioConfig, Scenario, get_planner, run_mission
+from sedmag.physics.radio import ground_to_slant
 from sedmag.protocol import Beacon, BeaconHeard, MissionBrief, MoveTo, Observation
-from sedmag.radio import ground_to_slant
 
 SCENARIO = Scenario(sensors=120, region=((0.0, 0.0), (70.0, 0.0), (70.0, 70.0), (0.0, 70.0)))
 

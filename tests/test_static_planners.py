@@ -13,8 +13,8 @@ from hypothesis import strategies as st
 from tests.conftest import ActionSpy
 
 from sedmag import DroneConfig, Scenario, get_planner, run_mission
-from sedmag.errors import SedmagError
-from sedmag.localization import line_spread
+from sedmag.core.errors import SedmagError
+from sedmag.physics.localization import line_spread
 from sedmag.planners.static import (
     beacon_schedule,
     circles_route,
@@ -266,7 +266,7 @@ def test_static_energy_does_not_depend_on_density(name: str) -> None:
 
 
 def test_multi_drone_static_stays_in_sectors() -> None:
-    from sedmag.config import DEFAULT_REGION
+    from sedmag.core.config import DEFAULT_REGION
     from sedmag.regions import grid_sectors, make_region
 
     result = run_mission(Scenario(sensors=120, drones=6), get_planner("zcurve"), seed=0)

@@ -86,7 +86,7 @@ def test_local_cluster_store_equals_local_store(study_file, tmp_path):
 
 @pytest.mark.slow
 def test_unreachable_scheduler_is_one_clear_error(study_file, tmp_path):
-    from sedmag.errors import SedmagError
+    from sedmag.core.errors import SedmagError
 
     study = load_study(str(study_file(seeds=1)))
     with pytest.raises(SedmagError, match="cannot connect"):

@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-from sedmag.errors import ConfigError
+from sedmag.core.errors import ConfigError
 from sedmag.study.files import load_study, parse_study, study_names
 from sedmag.study.tasks import ROW_SCHEMA
 

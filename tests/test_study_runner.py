@@ -14,7 +14,7 @@ import uuid
 import pytest
 
 from proc_helpers import journal_ids, start, wait_gone, wait_rows
-from sedmag.errors import SedmagError
+from sedmag.core.errors import SedmagError
 from sedmag.study import canonical_rows, load_study, run_study
 from sedmag.study.executors import cap_workers, make_executor
 

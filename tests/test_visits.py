@@ -3,7 +3,7 @@
 import numpy as np
 from scipy.sparse import csr_matrix
 
-from sedmag.config import DroneConfig, LocalizationConfig, RadioConfig
+from sedmag.core.config import DroneConfig, LocalizationConfig, RadioConfig
 from sedmag.planners.sedmag import SedmagPlanner
 from sedmag.planners.visits import SensorVisits
 from sedmag.protocol import (

@@ -4,7 +4,7 @@ mutmut can run a given list of mutant names but cannot sample, and a full run of
 4,000-odd mutants of the core modules takes hours on a shared 2-core machine. This script
 
 1. lists every mutant name of each core module with mutmut's own generator (the same
-   names ``mutmut run`` gives them: ``sedmag.radio.x_path_loss_db__mutmut_3``),
+   names ``mutmut run`` gives them: ``sedmag.physics.radio.x_path_loss_db__mutmut_3``),
 2. draws a seeded simple random sample of ``--sample`` names per module (bottom-k of
    ``sha256(seed:name)``, so a mutant of a function whose code is the same in two versions
    of the code is drawn in both, unless the other draws push it out),

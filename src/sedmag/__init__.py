@@ -12,12 +12,12 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
-from sedmag._version import __version__
+from sedmag.core.version import __version__
 
 if TYPE_CHECKING:
-    from sedmag.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
+    from sedmag.core.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
+    from sedmag.core.errors import ConfigError, DeploymentError, PlannerError, SedmagError
     from sedmag.deployment import Deployment, generate_deployment, load_deployment
-    from sedmag.errors import ConfigError, DeploymentError, PlannerError, SedmagError
     from sedmag.planners import get_planner, planner_names
     from sedmag.protocol import MissionBrief, Planner
     from sedmag.results import DroneStats, MissionResult
@@ -27,12 +27,12 @@ if TYPE_CHECKING:
 # ``sedmag`` command's first line of Python) costs milliseconds, not the second or two of
 # numpy, scipy, numba and shapely: the command can install its Ctrl-C handling first.
 _HOME = {
-    "DroneConfig": "sedmag.config", "LocalizationConfig": "sedmag.config",
-    "RadioConfig": "sedmag.config", "Scenario": "sedmag.config",
+    "DroneConfig": "sedmag.core.config", "LocalizationConfig": "sedmag.core.config",
+    "RadioConfig": "sedmag.core.config", "Scenario": "sedmag.core.config",
     "Deployment": "sedmag.deployment", "generate_deployment": "sedmag.deployment",
     "load_deployment": "sedmag.deployment",
-    "ConfigError": "sedmag.errors", "DeploymentError": "sedmag.errors",
-    "PlannerError": "sedmag.errors", "SedmagError": "sedmag.errors",
+    "ConfigError": "sedmag.core.errors", "DeploymentError": "sedmag.core.errors",
+    "PlannerError": "sedmag.core.errors", "SedmagError": "sedmag.core.errors",
     "get_planner": "sedmag.planners", "planner_names": "sedmag.planners",
     "MissionBrief": "sedmag.protocol", "Planner": "sedmag.protocol",
     "DroneStats": "sedmag.results", "MissionResult": "sedmag.results",

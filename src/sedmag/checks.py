@@ -35,8 +35,8 @@ from typing import Any
 
 import numpy as np
 
-from sedmag.config import Scenario
-from sedmag.errors import SedmagError
+from sedmag.core.config import Scenario
+from sedmag.core.errors import SedmagError
 from sedmag.protocol import (
     BeaconHeard,
     Estimates,

@@ -29,16 +29,17 @@ import click
 from click.core import ParameterSource
 
 from sedmag.cli_faults import fault_fields, fault_options
-from sedmag.config import (
+from sedmag.core.config import (
+    ENERGY_MODELS,
     LAYOUTS,
     MAX_COORDINATE_M,
     DroneConfig,
     LocalizationConfig,
     RadioConfig,
+    RotaryWing,
     Scenario,
 )
-from sedmag.energy import ENERGY_MODELS, RotaryWing
-from sedmag.errors import OutputError, SedmagError, stop_signal_cause
+from sedmag.core.errors import OutputError, SedmagError, stop_signal_cause
 from sedmag.io.shipped import SHIPPED_DEPLOYMENTS, resolve_deployment
 from sedmag.outputs import Output, check_outputs, recover_stale, write_outputs
 from sedmag.planners import get_planner, planner_names
@@ -393,7 +394,7 @@ def check_sweep_options(planners_: tuple[str, ...], sensor_counts: tuple[int, ..
                         points: int | None = None) -> int:
     """Validate a sweep's grid before any mission runs; the worker count to use.
 
-    Planner names, sensor counts (through :class:`~sedmag.config.Scenario`'s limits),
+    Planner names, sensor counts (through :class:`~sedmag.core.config.Scenario`'s limits),
     seeds, and the total size (:func:`~sedmag.study.executors.check_sweep_size`, over
     ``points`` grid points per planner and seed, default the sensor counts); the worker
     count is capped at the available cores, with a :class:`Note` (printed on success)

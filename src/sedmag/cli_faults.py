@@ -11,7 +11,7 @@ from typing import Any
 
 import click
 
-from sedmag.errors import ConfigError
+from sedmag.core.errors import ConfigError
 
 __all__ = ["fault_options", "fault_fields", "fault_scenario_keys"]
 
@@ -39,7 +39,7 @@ def fault_options(command: Any) -> Any:
 
 def fault_fields(beacon_loss: float, dead_sensors: float, drone_failure: str | None,
                  battery_j: float | None, drones: int) -> dict[str, Any]:
-    """The :class:`~sedmag.config.Scenario` fields of the fault options, named by option
+    """The :class:`~sedmag.core.config.Scenario` fields of the fault options, named by option
     in errors (the Scenario checks ranges and the drone index)."""
     from sedmag.faults import parse_drone_failure
 

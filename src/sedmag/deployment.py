@@ -41,7 +41,7 @@ large, e.g. 60 sensors in a 1e6 m x 1e6 m square); each bound is named in its er
 
 The paper assumes the sensor graph is connected. Generators therefore redraw until the
 unit-disk graph at the sensor range is connected, at most ``max_resamples`` times, then
-fail with a :class:`~sedmag.errors.DeploymentError` that says what to change. The
+fail with a :class:`~sedmag.core.errors.DeploymentError` that says what to change. The
 resulting fields are connected fields, i.e. drawn *conditioned on* connectivity.
 """
 
@@ -59,8 +59,8 @@ from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from sedmag.config import MAX_COORDINATE_M, MAX_LINKS, MAX_SENSORS
-from sedmag.errors import DeploymentError
+from sedmag.core.config import MAX_COORDINATE_M, MAX_LINKS, MAX_SENSORS
+from sedmag.core.errors import DeploymentError
 
 __all__ = [
     "Deployment",
@@ -410,7 +410,7 @@ def load_deployment(path: str | Path, range_m: float, *,
     A first row of three non-numeric names (a CSV header such as ``id,x,y``) is skipped.
     The file is UTF-8 (a byte-order mark is allowed and ignored); ids are decimal integers
     that fit 64 bits, coordinates plain decimal numbers (``1e3`` yes; ``1_0``, ``inf``,
-    ``nan``, ``0x10`` no), at most :data:`~sedmag.config.MAX_SENSORS` rows.
+    ``nan``, ``0x10`` no), at most :data:`~sedmag.core.config.MAX_SENSORS` rows.
 
     The region defaults to the bounding box of the sensors, padded by one sensor range
     so that static planners and searches have room around the outermost sensors.

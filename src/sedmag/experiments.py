@@ -64,7 +64,7 @@ def run_sweep(tasks: Sequence[MissionTask], *, workers: int = 2,
     """
     from tqdm import tqdm
 
-    from sedmag.errors import SedmagError
+    from sedmag.core.errors import SedmagError
     from sedmag.study.executors import make_executor
 
     rows: dict[str, dict[str, Any]] = {}

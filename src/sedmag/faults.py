@@ -1,6 +1,6 @@
 """Faults of a real deployment: lost beacons, dead sensors, a failing drone, a battery.
 
-All four are :class:`~sedmag.config.Scenario` fields, off by default (the paper's model
+All four are :class:`~sedmag.core.config.Scenario` fields, off by default (the paper's model
 has none). The simulator (:mod:`sedmag.simulator`) injects them; planners are never told
 (they see only their observations) and cope with what they observe. The model, decided
 where the issue is silent (docs/faults.md):
@@ -40,8 +40,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sedmag.config import Scenario
-from sedmag.errors import ConfigError
+from sedmag.core.config import Scenario
+from sedmag.core.errors import ConfigError
 
 __all__ = ["HEARTBEAT_TIMEOUT_S", "FaultState", "draw_faults", "faults_enabled",
            "parse_drone_failure"]

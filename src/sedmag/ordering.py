@@ -50,7 +50,7 @@ import numpy as np
 from scipy.sparse import csr_matrix, issparse
 from scipy.sparse.csgraph import connected_components, dijkstra
 
-from sedmag.errors import DeploymentError, PlannerError
+from sedmag.core.errors import DeploymentError, PlannerError
 
 __all__ = [
     "VisitingOrder",
@@ -1365,7 +1365,7 @@ def visiting_order(
     Raises
     ------
     ValueError
-        (:class:`~sedmag.errors.PlannerError`) for an unknown method, naming the valid ones.
+        (:class:`~sedmag.core.errors.PlannerError`) for an unknown method, naming the valid ones.
     """
     if method == "scalable":
         return scalable_order(graph, root, rng=rng, **options)

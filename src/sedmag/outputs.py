@@ -44,7 +44,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
-from sedmag.errors import OutputError
+from sedmag.core.errors import OutputError
 
 try:
     import fcntl

@@ -35,7 +35,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 import numpy as np
 from scipy.sparse import csr_matrix
 
-from sedmag.config import DroneConfig, LocalizationConfig, RadioConfig
+from sedmag.core.config import DroneConfig, LocalizationConfig, RadioConfig
 
 if TYPE_CHECKING:
     from sedmag.graph import GraphReduction

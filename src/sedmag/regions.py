@@ -6,7 +6,7 @@ import math
 
 import shapely
 
-from sedmag.errors import DeploymentError
+from sedmag.core.errors import DeploymentError
 
 __all__ = ["make_region", "grid_shape", "grid_sectors", "equal_area_sectors", "vertices"]
 

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from scipy.sparse import csr_matrix
 
-from sedmag._version import __version__
+from sedmag.core.version import __version__
 
 __all__ = [
     "DroneStats",
@@ -54,7 +54,7 @@ class DroneStats:
     latency_s : ``N_B * t_b + L / v + wait_s``, s (eq. 3 plus the time spent waiting
         for other drones at the ground station, zero for a lone drone).
     energy_paper_j : ``L * e_tp + N_B * e_b`` (paper eq. 13), J.
-    energy_rotary_wing_j : the rotary-wing model's energy (:mod:`sedmag.energy`), J.
+    energy_rotary_wing_j : the rotary-wing model's energy (:mod:`sedmag.physics.energy`), J.
     wait_s : time hovering for ground-station messages, s.
     sensors_assigned : sensors this drone was responsible for, as its planner reports
         (None if the planner does not split the field).
@@ -86,7 +86,7 @@ class MissionResult:
     rmse_m, mean_error_m, max_error_m : location error over localized sensors, m (NaN
         when none localized).
     crlb_rmse_m : the Cramer-Rao bound on that RMSE from the beacons the localized
-        sensors heard (:mod:`sedmag.bounds`), m: how close the estimates are to the limit.
+        sensors heard (:mod:`sedmag.physics.bounds`), m: how close the estimates are to the limit.
     beacons_per_sensor : mean number of beacons each sensor received.
     beacons_per_sensor_by_range : the same split by the beacon's range class: ``base``
         (at most the range covering the sensor range), ``probe`` (WSA probes, ``2 d0``),

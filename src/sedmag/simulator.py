@@ -1,7 +1,7 @@
 """The simulator: it alone holds the truth, executes planners' actions, keeps the score.
 
 :class:`World` is the physical side: true sensor positions (a grid over them for "who
-can hear", :mod:`sedmag.grid`), who hears which beacon, what each sensor measured, and
+can hear", :mod:`sedmag.physics.grid`), who hears which beacon, what each sensor measured, and
 the sensors' own localization.
 :func:`run_mission` is the front door: it builds a world, gives every drone's planner a
 :class:`~sedmag.protocol.MissionBrief`, and steps the drones in time order (the drone
@@ -33,14 +33,22 @@ import numpy as np
 import shapely
 from scipy.sparse import coo_matrix, csr_matrix, triu
 
-from sedmag.config import DEFAULT_REGION, DroneConfig, Scenario, check_drone_sensors
+from sedmag.core.config import DEFAULT_REGION, DroneConfig, Scenario, check_drone_sensors
+from sedmag.core.errors import ConfigError, ConfigTypeError, PlannerError
+from sedmag.core.validation import check_planner_object, check_seed
 from sedmag.deployment import Deployment, generate_deployment, load_deployment, unit_disk_graph
-from sedmag.energy import leg_lengths, paper_energy_j, rotary_wing_energy_j
-from sedmag.errors import ConfigError, ConfigTypeError, PlannerError
 from sedmag.faults import HEARTBEAT_TIMEOUT_S, FaultState, draw_faults, faults_enabled
-from sedmag.grid import BallGrid
 from sedmag.io.shipped import resolve_deployment
-from sedmag.localization import can_localize_ragged, ragged_offsets, trilaterate_ragged
+from sedmag.physics.energy import leg_lengths, paper_energy_j, rotary_wing_energy_j
+from sedmag.physics.grid import BallGrid
+from sedmag.physics.localization import can_localize_ragged, ragged_offsets, trilaterate_ragged
+from sedmag.physics.radio import (
+    candidate_range,
+    ground_to_slant,
+    hears,
+    measure_distance,
+    slant_to_ground,
+)
 from sedmag.protocol import (
     Arrived,
     Beacon,
@@ -59,16 +67,8 @@ from sedmag.protocol import (
     RequestBeacons,
     RequestEstimates,
 )
-from sedmag.radio import (
-    candidate_range,
-    ground_to_slant,
-    hears,
-    measure_distance,
-    slant_to_ground,
-)
 from sedmag.regions import equal_area_sectors, make_region, vertices
 from sedmag.results import DroneStats, MissionResult, TraceRow, summarize_errors
-from sedmag.validation import check_planner_object, check_seed
 
 __all__ = ["RANGE_CLASSES", "World", "build_deployment", "run_mission"]
 
@@ -241,7 +241,7 @@ class World:
 
     def crlb(self, positions: np.ndarray) -> np.ndarray:
         """(N,) Cramer-Rao bound (m) of each sensor at ``positions``, from its beacons:
-        :func:`~sedmag.bounds.position_crlb_ragged`, with its per-sensor sums taken by a
+        :func:`~sedmag.physics.bounds.position_crlb_ragged`, with its per-sensor sums taken by a
         compiled walk along the reception chains (the same operations in the same
         order, so the same bits) instead of arrays over every reception (hundreds of MB
         at 100,000 sensors)."""
@@ -296,7 +296,7 @@ def _walk_receptions(sensors: np.ndarray, offsets: np.ndarray, head: np.ndarray,
 def _fisher_sums(positions: np.ndarray, head: np.ndarray, nxt: np.ndarray, w: np.ndarray,
                  b: float, h2: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per sensor, the Fisher sums ``(fxx, fxy, fyy)`` of
-    :func:`~sedmag.bounds.position_crlb_ragged` over its reception chain, in the order
+    :func:`~sedmag.physics.bounds.position_crlb_ragged` over its reception chain, in the order
     received (that function's ``bincount`` also adds each sensor's terms in that order,
     from 0)."""
     n = positions.shape[0]
@@ -774,7 +774,7 @@ def _fault_facts(scenario: Scenario, world: World, deployment: Deployment,
 
 def _drone_stats(d: _Drone, index: int, trace: list[TraceRow], cfg: DroneConfig,
                  facts: dict[str, Any]) -> DroneStats:
-    """One drone's totals; both energy models (:mod:`sedmag.energy`) from its trace. A
+    """One drone's totals; both energy models (:mod:`sedmag.physics.energy`) from its trace. A
     drone waiting at the ground station hovers: that time is in its latency and, in the
     rotary-wing model, costs hover power (the paper's model charges no time)."""
     paper = paper_energy_j(d.path_m, d.beacons, move_energy_j_per_m=cfg.move_energy_j_per_m,

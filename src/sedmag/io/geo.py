@@ -33,8 +33,8 @@ from typing import Any
 import numpy as np
 import shapely
 
+from sedmag.core.errors import ConfigError, DeploymentError
 from sedmag.deployment import Deployment
-from sedmag.errors import ConfigError, DeploymentError
 from sedmag.results import MissionResult
 
 __all__ = [

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from sedmag.errors import ConfigError
+from sedmag.core.errors import ConfigError
 from sedmag.io.geo import LocalFrame
 from sedmag.results import MissionResult, write_files
 

@@ -12,7 +12,8 @@ from collections.abc import Callable, Mapping
 from types import MappingProxyType
 from typing import Any
 
-from sedmag.errors import PlannerError
+from sedmag.core.errors import PlannerError
+from sedmag.core.validation import option_names
 from sedmag.planners.dreams import DreamsPlanner
 from sedmag.planners.sedmag import SedmagPlanner
 from sedmag.planners.ssedmag import (
@@ -29,7 +30,6 @@ from sedmag.planners.static import (
     ZcurvePlanner,
 )
 from sedmag.protocol import Planner
-from sedmag.validation import option_names
 
 __all__ = ["PLANNERS", "get_planner", "planner_names", "planner_options"]
 
@@ -80,7 +80,7 @@ def get_planner(name: str, /, **options: Any) -> Planner:
     """Build the planner registered as ``name`` with ``options``.
 
     Options are checked against the planner's declared fields and limits
-    (:mod:`sedmag.validation`) when it is built.
+    (:mod:`sedmag.core.validation`) when it is built.
 
     Raises
     ------

@@ -13,6 +13,7 @@ from collections.abc import Generator, Iterator
 
 import numpy as np
 
+from sedmag.physics.radio import ground_to_slant
 from sedmag.protocol import (
     Action,
     Arrived,
@@ -26,7 +27,6 @@ from sedmag.protocol import (
     Observation,
     RequestEstimates,
 )
-from sedmag.radio import ground_to_slant
 
 __all__ = ["DroneControl", "first_contact", "spiral_points"]
 

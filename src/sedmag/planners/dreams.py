@@ -48,10 +48,10 @@ import shapely
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import minimum_spanning_tree
 
+from sedmag.core.validation import Interval, Limit, check_fields
 from sedmag.planners.visits import SensorVisits
 from sedmag.planners.wsa import wsa_search
 from sedmag.protocol import Action, BeaconHeard, MissionBrief, Observation, PlanGenerator
-from sedmag.validation import Interval, Limit, check_fields
 
 __all__ = ["DreamsPlanner", "local_mst_links"]
 

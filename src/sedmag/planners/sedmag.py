@@ -26,12 +26,12 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from sedmag.core.validation import Interval, Limit, OneOf, check_fields
 from sedmag.ordering import METHODS, visiting_order
 from sedmag.planners.base import first_contact
 from sedmag.planners.visits import SensorVisits
 from sedmag.planners.wsa import wsa_search
 from sedmag.protocol import MissionBrief, PlanGenerator
-from sedmag.validation import Interval, Limit, OneOf, check_fields
 
 __all__ = ["SedmagPlanner"]
 

@@ -70,9 +70,10 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from sedmag.grid import BallGrid
-from sedmag.localization import can_localize_ragged
+from sedmag.core.validation import Interval, Limit, OneOf
 from sedmag.ordering import visiting_order
+from sedmag.physics.grid import BallGrid
+from sedmag.physics.localization import can_localize_ragged
 from sedmag.planners.balancing import PREDICTORS, balance_cells
 from sedmag.planners.base import DroneControl, first_contact
 from sedmag.planners.sectors import Balancer
@@ -87,7 +88,6 @@ from sedmag.protocol import (
     PlanGenerator,
     RequestBeacons,
 )
-from sedmag.validation import Interval, Limit, OneOf
 
 __all__ = ["SsedmagPlanner", "SsedmagReducedPlanner", "SsedmagReducedBalancedPlanner",
            "circle_candidates"]
@@ -563,7 +563,7 @@ class _Ssedmag(_Sedmag):
         """The direction (unit vector) in which sensor ``u``'s logged beacons fix its
         estimate worst, when the predicted error there exceeds ``limit_m`` m per dB of
         shadowing sigma; else None. The prediction is the Cramer-Rao bound of the
-        log-range fit the sensor solves (:mod:`sedmag.localization`), from the waypoints
+        log-range fit the sensor solves (:mod:`sedmag.physics.localization`), from the waypoints
         and altitude the drone knows, evaluated at the sensor's reported estimate."""
         log = self.log[u]
         p = self.belief[u]

@@ -41,11 +41,11 @@ import numpy as np
 import shapely
 from shapely.ops import nearest_points, substring
 
-from sedmag.errors import ConfigError
+from sedmag.core.errors import ConfigError
+from sedmag.core.validation import Interval, Limit, OneOf, check_fields
+from sedmag.physics.radio import ground_to_slant
 from sedmag.planners.base import DroneControl
 from sedmag.protocol import MissionBrief, PlanGenerator
-from sedmag.radio import ground_to_slant
-from sedmag.validation import Interval, Limit, OneOf, check_fields
 
 __all__ = [
     "BEACON_MODES",

@@ -24,7 +24,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from sedmag.errors import ConfigError
+from sedmag.core.errors import ConfigError
 from sedmag.study.aggregate import Point
 from sedmag.study.stats import paired_comparison
 
@@ -49,7 +49,7 @@ class ClaimResult:
 
 
 def check_claim_spec(check: Any, labels: Sequence[str], where: str) -> None:
-    """Raise :class:`~sedmag.errors.ConfigError` (one line, naming ``where`` and the key)
+    """Raise :class:`~sedmag.core.errors.ConfigError` (one line, naming ``where`` and the key)
     for a malformed check table."""
     if not isinstance(check, dict):
         raise ConfigError(f"{where} check: expected a table")

@@ -17,8 +17,8 @@ from typing import Any, NoReturn
 import click
 
 from sedmag.cli_faults import fault_options, fault_scenario_keys
-from sedmag.config import LAYOUTS
-from sedmag.errors import ConfigError
+from sedmag.core.config import LAYOUTS
+from sedmag.core.errors import ConfigError
 from sedmag.study.executors import Interrupted
 
 __all__ = ["reproduce", "sweep"]

@@ -21,7 +21,7 @@ from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any, Protocol
 
-from sedmag.errors import ConfigError, SedmagError
+from sedmag.core.errors import ConfigError, SedmagError
 from sedmag.study.tasks import MissionTask, run_task_safe
 
 __all__ = ["DaskExecutor", "Executor", "InProcessExecutor", "Interrupted",

@@ -28,7 +28,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from sedmag.errors import ConfigError, SedmagError
+from sedmag.core.errors import ConfigError, SedmagError
 from sedmag.study.tasks import (
     SCENARIO_KEYS,
     MissionTask,

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sedmag.errors import SedmagError
+from sedmag.core.errors import SedmagError
 from sedmag.study.executors import Executor, Interrupted, make_executor
 from sedmag.study.files import Study
 from sedmag.study.store import Store, provenance

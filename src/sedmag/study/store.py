@@ -30,7 +30,7 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-from sedmag.errors import SedmagError
+from sedmag.core.errors import SedmagError
 from sedmag.study.tasks import ROW_SCHEMA, WALL_TIME_FIELDS
 
 __all__ = ["Store", "StoreError", "canonical_rows", "provenance", "read_rows"]

@@ -17,8 +17,8 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from sedmag.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
-from sedmag.errors import ConfigError, SedmagError, stop_signal_cause
+from sedmag.core.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
+from sedmag.core.errors import ConfigError, SedmagError, stop_signal_cause
 
 __all__ = ["MissionTask", "ROW_SCHEMA", "SCENARIO_KEYS", "WALL_TIME_FIELDS", "build_scenario",
            "file_sha256", "run_task", "run_task_safe", "task_id"]
@@ -148,7 +148,7 @@ def file_sha256(path: str | Path) -> str:
 
 
 def check_scenario_options(options: Mapping[str, Any], where: str) -> None:
-    """Raise :class:`~sedmag.errors.ConfigError` naming the first unknown or ill-typed key.
+    """Raise :class:`~sedmag.core.errors.ConfigError` naming the first unknown or ill-typed key.
 
     ``where`` prefixes the message (e.g. ``"fig9-10.toml: [scenario]"``).
     """
@@ -169,7 +169,7 @@ def _type_name(types: tuple[type, ...]) -> str:
 
 
 def build_scenario(options: Mapping[str, Any], *, where: str = "scenario") -> Scenario:
-    """The :class:`~sedmag.config.Scenario` of scenario options (``run``'s names).
+    """The :class:`~sedmag.core.config.Scenario` of scenario options (``run``'s names).
 
     Raises
     ------
@@ -276,7 +276,7 @@ def _planner_fields(planner: Any) -> dict[str, Any]:
 
 def run_task_safe(task: MissionTask) -> tuple[str, str, Any]:
     """:func:`run_task` for a worker: ``("ok", task_id, row)``, ``("error", task_id,
-    message)`` for a user error (:class:`~sedmag.errors.SedmagError`) or ``("crash",
+    message)`` for a user error (:class:`~sedmag.core.errors.SedmagError`) or ``("crash",
     task_id, traceback text)`` for anything else; nothing is raised across the pool."""
     try:
         return "ok", task.task_id, run_task(task)

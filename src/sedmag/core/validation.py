@@ -23,7 +23,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from sedmag.errors import ConfigError, ConfigTypeError
+from sedmag.core.errors import ConfigError, ConfigTypeError
 
 __all__ = ["Interval", "OneOf", "check_fields", "check_planner_object", "check_seed",
            "declared_limits", "option_names"]
@@ -170,7 +170,7 @@ def check_fields(obj: Any, *, owner: str | None = None,
 
 
 def check_seed(seed: Any) -> int:
-    """``seed`` as an ``int`` >= 0, or a :class:`~sedmag.errors.ConfigError`.
+    """``seed`` as an ``int`` >= 0, or a :class:`~sedmag.core.errors.ConfigError`.
 
     ``None`` is refused: numpy would draw fresh entropy and the mission could not be
     reproduced. Whoever wants a fresh seed asks for one explicitly and records it, e.g.

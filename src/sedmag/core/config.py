@@ -14,13 +14,16 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import ClassVar
 
-from sedmag.energy import ENERGY_MODELS, RotaryWing
-from sedmag.errors import ConfigError, ConfigTypeError
-from sedmag.validation import Interval, Limit, OneOf, check_fields
+import numpy as np
 
-__all__ = ["RadioConfig", "DroneConfig", "LocalizationConfig", "Scenario", "DEFAULT_REGION",
-           "MAX_SENSORS", "MAX_LINKS", "MAX_DRONE_SENSORS", "MAX_COORDINATE_M", "MAX_SIGMA_DB",
-           "LAYOUTS", "polygon_area", "expected_links", "check_drone_sensors"]
+from sedmag.core.errors import ConfigError, ConfigTypeError
+from sedmag.core.pathloss import range_for_power
+from sedmag.core.validation import Interval, Limit, OneOf, check_fields
+
+__all__ = ["RadioConfig", "DroneConfig", "RotaryWing", "ENERGY_MODELS", "LocalizationConfig",
+           "Scenario", "DEFAULT_REGION", "MAX_SENSORS", "MAX_LINKS", "MAX_DRONE_SENSORS",
+           "MAX_COORDINATE_M", "MAX_SIGMA_DB", "LAYOUTS", "polygon_area", "expected_links",
+           "check_drone_sensors"]
 
 #: The paper's monitoring area: 100 m x 100 m, as polygon vertices (m).
 DEFAULT_REGION: tuple[tuple[float, float], ...] = ((0.0, 0.0), (100.0, 0.0), (100.0, 100.0),
@@ -61,6 +64,10 @@ LAYOUTS = ("grown", "uniform", "clustered", "hotspot")
 
 #: The CC2420's highest output power, dBm: the default ceiling of the drone's power control.
 MAX_DRONE_POWER_DBM = 0.0
+
+#: Names accepted by ``DroneConfig.energy_model`` / ``--energy-model``
+#: (:mod:`sedmag.physics.energy`).
+ENERGY_MODELS = ("paper", "rotary-wing")
 
 
 def _require(ok: bool, message: str) -> None:
@@ -190,9 +197,95 @@ class RadioConfig:
         The distance at which received power equals the sensitivity:
         ``8 * 10**(65/33)`` ~ 12.59 m at the paper's values.
         """
-        from sedmag.radio import range_for_power
-
         return range_for_power(self.tx_power_dbm, self)
+
+
+_G = 9.80665  # standard gravity, m/s^2
+
+# Gauss-Legendre nodes on [0, 1] for the acceleration phases (P is smooth in V).
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
+_GL_X, _GL_W = (_GL_X + 1.0) / 2.0, _GL_W / 2.0
+
+
+@dataclass(frozen=True)
+class RotaryWing:
+    """Rotary-wing propulsion parameters (Zeng, Xu and Zhang 2019, Table I) and the
+    power curve they define (their eq. 12; the model is described in
+    :mod:`sedmag.physics.energy`, which charges a mission with it).
+
+    Attributes
+    ----------
+    blade_profile_w : P0, blade profile power in hover, W (79.86).
+    induced_w : Pi, induced power in hover, W (88.63).
+    tip_speed_mps : U_tip, rotor blade tip speed, m/s (120).
+    induced_velocity_mps : v0, mean rotor induced velocity in hover, m/s (4.03).
+    fuselage_drag_ratio : d0 (0.6).
+    air_density_kg_m3 : rho, kg/m^3 (1.225).
+    rotor_solidity : s (0.05).
+    rotor_disc_area_m2 : A, m^2 (0.503).
+    weight_n : W, aircraft weight, N (20); gives the mass for the kinetic energy.
+    accel_mps2 : optional acceleration, m/s^2; ``None``: legs are flown at cruise speed
+        from end to end (the paper's constant-speed assumption).
+    """
+
+    blade_profile_w: float = 79.86
+    induced_w: float = 88.63
+    tip_speed_mps: float = 120.0
+    induced_velocity_mps: float = 4.03
+    fuselage_drag_ratio: float = 0.6
+    air_density_kg_m3: float = 1.225
+    rotor_solidity: float = 0.05
+    rotor_disc_area_m2: float = 0.503
+    weight_n: float = 20.0
+    accel_mps2: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("blade_profile_w", "induced_w", "fuselage_drag_ratio",
+                     "air_density_kg_m3", "rotor_solidity", "rotor_disc_area_m2"):
+            if not getattr(self, name) >= 0:
+                raise ConfigError(f"RotaryWing.{name}={getattr(self, name)} must be >= 0")
+        for name in ("tip_speed_mps", "induced_velocity_mps", "weight_n"):
+            if not getattr(self, name) > 0:
+                raise ConfigError(f"RotaryWing.{name}={getattr(self, name)} must be > 0")
+        if self.accel_mps2 is not None and not self.accel_mps2 > 0:
+            raise ConfigError(f"accel_mps2={self.accel_mps2} must be > 0 m/s^2 (or None)")
+
+    def power_w(self, speed_mps: float | np.ndarray) -> np.ndarray:
+        """Propulsion power P(V), W, at horizontal speed ``speed_mps`` (m/s)."""
+        v = np.asarray(speed_mps, dtype=float)
+        v0 = self.induced_velocity_mps
+        blade = self.blade_profile_w * (1.0 + 3.0 * v**2 / self.tip_speed_mps**2)
+        induced = self.induced_w * np.sqrt(np.sqrt(1.0 + v**4 / (4.0 * v0**4))
+                                           - v**2 / (2.0 * v0**2))
+        parasite = (0.5 * self.fuselage_drag_ratio * self.air_density_kg_m3
+                    * self.rotor_solidity * self.rotor_disc_area_m2 * v**3)
+        return np.asarray(blade + induced + parasite)
+
+    @property
+    def hover_power_w(self) -> float:
+        """P(0) = P0 + Pi, W."""
+        return float(self.power_w(0.0))
+
+    @property
+    def mass_kg(self) -> float:
+        """W / g, kg."""
+        return self.weight_n / _G
+
+    def leg_energy_j(self, lengths_m: np.ndarray, speed_mps: float) -> float:
+        """Energy (J) to fly straight legs of ``lengths_m`` (m) at cruise ``speed_mps``."""
+        lengths = np.asarray(lengths_m, dtype=float)
+        lengths = lengths[lengths > 0]
+        v = speed_mps
+        if self.accel_mps2 is None:
+            return float(lengths.sum() / v * self.power_w(v))
+        a = self.accel_mps2
+        ramp = v * v / a  # distance of speeding up plus slowing down to and from v
+        peak = np.where(lengths >= ramp, v, np.sqrt(a * lengths))
+        # time-integral of P over one ramp 0 -> peak at constant a: (peak/a) * mean P
+        ramp_j = (peak / a) * (self.power_w(np.outer(peak, _GL_X)) @ _GL_W)
+        cruise_j = np.maximum(lengths - ramp, 0.0) / v * self.power_w(v)
+        kinetic_j = 0.5 * self.mass_kg * peak**2
+        return float((2.0 * ramp_j + cruise_j + kinetic_j).sum())
 
 
 @dataclass(frozen=True)
@@ -211,7 +304,7 @@ class DroneConfig:
         ``None`` means the range at 0 dBm, the CC2420's highest output power (about 72 m
         at the paper's radio values); planners use less power whenever they can.
     energy_model : ``"paper"`` (eq. 13, the default) or ``"rotary-wing"`` (Zeng et al.
-        2019, :mod:`sedmag.energy`): which one the metric ``energy_j`` reports; both are
+        2019, :mod:`sedmag.physics.energy`): which one the metric ``energy_j`` reports; both are
         always computed.
     rotary_wing : the rotary-wing model's parameters (Zeng et al.'s Table I).
     beacon_hover_s : time the drone hovers at each beacon, s, charged at hover power by
@@ -244,7 +337,7 @@ class DroneConfig:
         check_fields(self)
         if not isinstance(self.rotary_wing, RotaryWing):
             raise ConfigTypeError(f"rotary_wing={self.rotary_wing!r}: must be a "
-                                  f"sedmag.energy.RotaryWing")
+                                  f"sedmag.core.config.RotaryWing")
 
     @property
     def hover_s(self) -> float:
@@ -387,6 +480,4 @@ class Scenario:
         """The drone's largest beacon range, m (default: the range at 0 dBm)."""
         if self.drone.max_range_m is not None:
             return self.drone.max_range_m
-        from sedmag.radio import range_for_power
-
         return max(range_for_power(MAX_DRONE_POWER_DBM, self.radio), self.radio.sensor_range_m)

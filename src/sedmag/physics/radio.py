@@ -17,12 +17,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from sedmag.config import RadioConfig
+from sedmag.core.config import RadioConfig
+from sedmag.core.pathloss import inverse_path_loss, path_loss_db
 
 __all__ = [
-    "path_loss_db",
-    "range_for_power",
-    "power_for_range",
     "measure_rss_dbm",
     "distance_from_rss",
     "measure_distance",
@@ -37,40 +35,6 @@ __all__ = [
 #: never drawn: their chance of hearing, ``Phi(-6)``, is about 1e-9.
 RECEPTION_TAIL_SIGMAS = 6.0
 
-_FREE_SPACE_1M_DB = 40.2  # Annex E two-slope form: 40.2 + 20 log10(d) up to 8 m
-
-
-def path_loss_db(distance_m: np.ndarray | float, radio: RadioConfig) -> np.ndarray:
-    """Path loss at ``distance_m`` (m), dB: ``58.5 + 33 log10(d / 8)`` (paper eq. 12)."""
-    d = np.maximum(np.asarray(distance_m, dtype=float), 1e-9)
-    far = radio.pl_ref_db + 10.0 * radio.exponent * np.log10(d / radio.ref_distance_m)
-    if not radio.two_slope:
-        return far
-    near = _FREE_SPACE_1M_DB + 20.0 * np.log10(d)
-    return np.where(d <= radio.ref_distance_m, near, far)
-
-
-def _inverse_path_loss(loss_db: np.ndarray | float, radio: RadioConfig) -> np.ndarray:
-    """Distance (m) at which the path loss equals ``loss_db`` (dB)."""
-    loss = np.asarray(loss_db, dtype=float)
-    far = radio.ref_distance_m * 10.0 ** ((loss - radio.pl_ref_db) / (10.0 * radio.exponent))
-    if not radio.two_slope:
-        return far
-    near = 10.0 ** ((loss - _FREE_SPACE_1M_DB) / 20.0)
-    loss_at_ref = _FREE_SPACE_1M_DB + 20.0 * np.log10(radio.ref_distance_m)
-    return np.where(loss <= loss_at_ref, near, far)
-
-
-def range_for_power(tx_power_dbm: float, radio: RadioConfig) -> float:
-    """Range (m) at which a transmission at ``tx_power_dbm`` meets the sensitivity."""
-    return float(_inverse_path_loss(tx_power_dbm - radio.sensitivity_dbm, radio))
-
-
-def power_for_range(range_m: float, radio: RadioConfig) -> float:
-    """Least transmit power (dBm) whose range is ``range_m`` (m): power control."""
-    return float(radio.sensitivity_dbm + path_loss_db(range_m, radio))
-
-
 def measure_rss_dbm(distance_m: np.ndarray, tx_power_dbm: float, radio: RadioConfig,
                     rng: np.random.Generator) -> np.ndarray:
     """Received power (dBm) at true distances ``distance_m`` (m), with shadowing."""
@@ -84,7 +48,7 @@ def measure_rss_dbm(distance_m: np.ndarray, tx_power_dbm: float, radio: RadioCon
 def distance_from_rss(rss_dbm: np.ndarray, tx_power_dbm: float,
                       radio: RadioConfig) -> np.ndarray:
     """Distance estimate (m) from a received power (dBm) and the transmit power (dBm)."""
-    return _inverse_path_loss(tx_power_dbm - np.asarray(rss_dbm, dtype=float), radio)
+    return inverse_path_loss(tx_power_dbm - np.asarray(rss_dbm, dtype=float), radio)
 
 
 def measure_distance(distance_m: np.ndarray, radio: RadioConfig,
@@ -131,4 +95,4 @@ def candidate_range(range_m: float, radio: RadioConfig) -> float:
         return float(range_m)
     margin = RECEPTION_TAIL_SIGMAS * radio.sigma_db
     with np.errstate(over="ignore"):  # a huge sigma reaches everyone: inf is the answer
-        return float(_inverse_path_loss(path_loss_db(range_m, radio) + margin, radio))
+        return float(inverse_path_loss(path_loss_db(range_m, radio) + margin, radio))
