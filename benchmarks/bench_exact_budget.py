@@ -14,8 +14,8 @@ import time
 import numpy as np
 
 from sedmag import Scenario, build_deployment
-from sedmag.ordering import exact_dft_order
 from sedmag.planners.sedmag import SedmagPlanner
+from sedmag.planning.ordering import exact_dft_order
 from sedmag.simulator import World
 
 

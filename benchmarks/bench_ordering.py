@@ -1,4 +1,5 @@
-"""Benchmark of sedmag.ordering: exact DFT search (paper Sec. III-A-1) vs the scalable solver.
+"""Benchmark of sedmag.planning.ordering: the exact DFT search (paper Sec. III-A-1) against
+the scalable solver.
 
 Run as ``python benchmarks/bench_ordering.py`` (about a minute). Graphs are random geometric:
 uniform sensors, links up to the range, weights = true distance x lognormal(0, 0.1) (RSS
@@ -12,7 +13,7 @@ Prints
 3. 10,000 sensors at the same density (a ~456 m square): scalable time and length;
 4. against LKH-3 on the same problem (``--lkh``; about 4 minutes): the graph's shortest-path
    metric in integer millimetres, the same root, a free end (the dummy-node reduction of
-   :func:`sedmag.ordering.lkh_open_path`), LKH-3 at its defaults (one run of N trials, with
+   :func:`sedmag.planning.ordering.lkh_open_path`), LKH-3 at its defaults (one run of N trials, with
    its subgradient ascent) as the reference; the default solver (LKH-3, 50 trials, no
    ascent, up to 2,000 sensors) and the sparse solver (``dense_max_n=0``) beside it, at 480
    and 2,000 sensors.
@@ -29,7 +30,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 from scipy.spatial import cKDTree
 
-from sedmag.ordering import exact_dft_order, is_feasible, lkh_open_path, scalable_order
+from sedmag.planning.ordering import exact_dft_order, is_feasible, lkh_open_path, scalable_order
 
 RANGE_M = 12.59
 DENSITY_PER_M2 = 0.048

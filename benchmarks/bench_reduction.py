@@ -16,7 +16,7 @@ import numpy as np
 from scipy.sparse import coo_matrix, csr_matrix
 from scipy.spatial import cKDTree
 
-from sedmag.graph import articulation_points, graph_reduction, hinge_sensors
+from sedmag.planning.graph import articulation_points, graph_reduction, hinge_sensors
 
 DENSITY = 0.048
 RANGE_M = 8 * 10 ** (6.5 / 33)

@@ -4,7 +4,7 @@ Run: ``.venv/bin/python benchmarks/path_model.py [--seeds 5]``
 
 For each density 0.008 ... 0.048 /m^2 (80 ... 480 sensors in 100 m x 100 m): the paper's
 model as written (averaged over k = 0 .. N-1), our corrected estimator
-(:func:`sedmag.analysis.expected_path_per_target`), and the simulated path / N of
+(:func:`sedmag.planning.analysis.expected_path_per_target`), and the simulated path / N of
 ``ssedmag`` (mean over seeds).
 """
 
@@ -15,8 +15,8 @@ import argparse
 import numpy as np
 
 from sedmag import Scenario, get_planner, run_mission
-from sedmag.analysis import expected_path_per_target, paper_expected_path
 from sedmag.core.config import RadioConfig
+from sedmag.planning.analysis import expected_path_per_target, paper_expected_path
 
 AREA_M2 = 1e4
 

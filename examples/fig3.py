@@ -11,7 +11,7 @@ import argparse
 import numpy as np
 
 from sedmag import Scenario, build_deployment, get_planner, run_mission
-from sedmag.graph import graph_reduction
+from sedmag.planning.graph import graph_reduction
 from sedmag.plotting import plot_mission, save_figure
 
 REGION = ((0.0, 0.0), (30.0, 0.0), (30.0, 30.0), (0.0, 30.0))

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from sedmag.analysis import expected_path_per_target, gray_area, paper_expected_path
+from sedmag.planning.analysis import expected_path_per_target, gray_area, paper_expected_path
 
 R = 8 * 10 ** (6.5 / 33)
 

@@ -11,7 +11,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from sedmag.graph import (
+from sedmag.planning.graph import (
     articulation_points,
     graph_reduction,
     hinge_sensors,
@@ -181,7 +181,7 @@ def test_compiled_local_connectivity_equals_the_triangle_listing(n, side, seed):
     """The union-find kernel behind hinge_sensors and graph_reduction (O(max degree)
     memory) gives every sensor the verdict of the vectorized triangle listing it
     replaced (kept as the reference), on sparse to dense random graphs."""
-    from sedmag.graph import _connected_by_components, _connected_kernel, _structure
+    from sedmag.planning.graph import _connected_by_components, _connected_kernel, _structure
 
     structure = _structure(geometric(n, side, 5.0, seed))
     want = _connected_by_components(*structure)
@@ -196,7 +196,7 @@ def test_compiled_removal_rule_makes_the_reference_loops_moves(n, side, seed,
     """The paper's sequential rule, compiled (issue 13), removes the same sensors in the
     same order and fixes the same neighbours as the Python loop it replaced, from any
     hinge verdicts (random ones too, so every branch of the rule is taken)."""
-    from sedmag.graph import _paper_rule, _paper_rule_reference, _structure
+    from sedmag.planning.graph import _paper_rule, _paper_rule_reference, _structure
 
     links = geometric(n, side, 12.59, seed)
     _, indptr, indices, _ = _structure(links)
@@ -211,7 +211,7 @@ def test_removal_rule_keeps_a_sensor_left_with_one_live_neighbour() -> None:
     """Sensors 3, 4 and 5 each see three hinge sensors (0-2), so removing them fixes
     nobody; sensor 9 is then left with one live neighbour (10) and must stay, and removing
     10 fixes 9 (the highest degree) and 6, 7. Both forms of the rule agree."""
-    from sedmag.graph import _paper_rule, _paper_rule_reference, _structure
+    from sedmag.planning.graph import _paper_rule, _paper_rule_reference, _structure
 
     edges = [(h, x) for h in (0, 1, 2) for x in (3, 4, 5)] + [(x, 9) for x in (3, 4, 5)]
     edges += [(9, 10), (10, 6), (10, 7), (10, 8)]

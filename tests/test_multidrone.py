@@ -327,7 +327,7 @@ def test_the_drones_share_one_graph_reduction(monkeypatch) -> None:
     """Every drone holds the same Hello tables, so the reduction is computed once per
     mission and shared read-only (issue 13: ten drones computed it ten times over the
     whole field)."""
-    from sedmag import graph
+    from sedmag.planning import graph
 
     calls = []
     real = graph.graph_reduction

@@ -178,21 +178,22 @@ def test_chunked_planned_length_equals_the_one_chunk_length(monkeypatch):
     selection, which only matters with several chunks)."""
     from scipy.sparse import csr_matrix
 
-    import sedmag.ordering as ordering
+    import sedmag.planning.ordering as ordering
+    from sedmag.planning.ordering import common
 
     dense = np.array([[0, 1, 0, 0], [1, 0, 2, 0], [0, 2, 0, 3], [0, 0, 3, 0]], float)
     g = csr_matrix(dense)
     order = np.array([0, 3, 1, 2, 0])
     whole = ordering.planned_length(g, order)
     assert whole == pytest.approx(6 + 5 + 2 + 3)
-    monkeypatch.setattr(ordering, "_CHUNK_CELLS", 1)
+    monkeypatch.setattr(common, "CHUNK_CELLS", 1)
     assert ordering.planned_length(g, order) == pytest.approx(whole)
 
 
 def test_the_mst_lower_bound_is_the_minimum_spanning_tree_weight():
     """(kills ``ordering.x__mst_weight__mutmut_11``: vertex 0 not put in the tree first,
     which drops one edge and silently weakens the exact search's bound)."""
-    from sedmag.ordering import _mst_weight
+    from sedmag.planning.ordering.exact import _mst_weight
 
     pts = np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0], [3.0, 4.0]])
     sub = np.linalg.norm(pts[:, None] - pts[None], axis=2)
@@ -206,7 +207,7 @@ def test_reduction_indices_are_int64_even_when_empty():
     empty arrays float64)."""
     from scipy.sparse import csr_matrix
 
-    from sedmag.graph import graph_reduction
+    from sedmag.planning.graph import graph_reduction
 
     path = csr_matrix(np.array([[0, 1, 0], [1, 0, 1], [0, 1, 0]], float))
     for repair in (True, False):

@@ -1,4 +1,5 @@
-"""Tests of sedmag.ordering: exact DFT search (paper Sec. III-A-1) and the scalable solver."""
+"""Tests of sedmag.planning.ordering: exact DFT search (paper Sec. III-A-1), the scalable
+solver."""
 
 from __future__ import annotations
 
@@ -12,15 +13,19 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, shortest_path
 from scipy.spatial import cKDTree
 
-from sedmag import ordering
-from sedmag.ordering import (
+from sedmag.planning import ordering
+from sedmag.planning.ordering import (
     VisitingOrder,
+    common,
+    exact,
     exact_dft_order,
     is_feasible,
     planned_length,
+    scalable,
     scalable_order,
     visiting_order,
 )
+from sedmag.planning.ordering import oracle as oracle_module
 
 # --------------------------------------------------------------------------- helpers
 
@@ -175,10 +180,10 @@ def test_planned_length_and_feasibility_definitions():
 
 def test_repair_inserts_path_nodes_without_lengthening():
     g = graph_from_edges(5, [(0, 1, 1.0), (1, 2, 1.0), (2, 3, 1.0), (3, 4, 1.0)])
-    adj = ordering._Adjacency.from_csr(ordering._as_graph(g))
-    oracle = ordering._build_oracle(ordering._as_graph(g), adj, 3, 0)
+    adj = common.Adjacency.from_csr(common.as_graph(g))
+    oracle = oracle_module.build_oracle(common.as_graph(g), adj, 3, 0)
     tour = [0, 3, 4, 1, 2]
-    fixed = ordering._make_feasible(tour, oracle)
+    fixed = oracle_module.make_feasible(tour, oracle)
     assert fixed == [0, 1, 2, 3, 4]
     assert planned_length(g, fixed) <= planned_length(g, tour)
     assert is_feasible(g, fixed)
@@ -215,7 +220,7 @@ def test_exact_out_of_budget_still_returns_a_dfs_order():
 
 
 def test_exact_dense_fallback_above_threshold(monkeypatch):
-    monkeypatch.setattr(ordering, "_EXACT_DENSE_MAX_N", 10)
+    monkeypatch.setattr(exact, "_EXACT_DENSE_MAX_N", 10)
     g = connected_geometric(30, 5.0, np.random.default_rng(4))
     res = exact_dft_order(g, 2)
     assert not res.proved_optimal and res.expanded == 0
@@ -282,14 +287,14 @@ def test_scalable_beats_exhausted_exact():
 def test_scalable_sparse_tables_path():
     """Above the all-pairs threshold: tables, landmarks, A* and the repair, checked exactly."""
     rng = np.random.default_rng(9)
-    g = connected_geometric(ordering._DENSE_MAX_N + 150, 12.0, rng)
+    g = connected_geometric(oracle_module.DENSE_MAX_N + 150, 12.0, rng)
     res = scalable_order(g, 5, rng=np.random.default_rng(2), n_kicks=60, dense_max_n=0)
     check_order(g, res, 5)
     dist = shortest_path(g, method="D", directed=False)
     assert res.planned_length_m == pytest.approx(walk_length(dist, res.order), rel=1e-9)
     # the distance oracle is exact, and honours its bound
-    csr = ordering._as_graph(g)
-    oracle = ordering._build_oracle(csr, ordering._Adjacency.from_csr(csr), 10, 5)
+    csr = common.as_graph(g)
+    oracle = oracle_module.build_oracle(csr, common.Adjacency.from_csr(csr), 10, 5)
     n = g.shape[0]
     for a, b in rng.integers(0, n, size=(150, 2)).tolist():
         true = dist[a, b]
@@ -385,38 +390,38 @@ def test_numpy_integer_root_and_dense_input():
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.integers(0, 2**32 - 1), st.sampled_from([6, 40, 150, ordering._DENSE_MAX_N + 60]),
+@given(st.integers(0, 2**32 - 1), st.sampled_from([6, 40, 150, oracle_module.DENSE_MAX_N + 60]),
        st.sampled_from([6.0, 12.0, 24.0]), st.integers(0, 60))
 def test_compiled_sparse_solver_makes_the_python_solvers_moves(seed, n, degree, kicks):
-    """The compiled sparse solver (sedmag.ordering_kernels) is the pure-Python one move
+    """The compiled sparse solver (oracle_kernels, tour_kernels) is the pure-Python one move
     for move: on random graphs (with and without landmarks, N above and below the
     all-pairs threshold) the same order, length and move count."""
     rng = np.random.default_rng(seed)
-    g = ordering._as_graph(connected_geometric(n, degree, rng))
+    g = common.as_graph(connected_geometric(n, degree, rng))
     root = int(rng.integers(0, n))
-    got = ordering._sparse_order(g, root, np.random.default_rng(seed), 10, kicks)
-    want = ordering._sparse_order_python(g, root, np.random.default_rng(seed), 10, kicks)
+    got = scalable._sparse_order(g, root, np.random.default_rng(seed), 10, kicks)
+    want = scalable._sparse_order_python(g, root, np.random.default_rng(seed), 10, kicks)
     assert np.array_equal(got.order, want.order)
     assert got.planned_length_m == want.planned_length_m
     assert got.expanded == want.expanded
     check_order(g, got, root)
 
 
-@pytest.mark.parametrize("n", [120, ordering._DENSE_MAX_N + 90])
+@pytest.mark.parametrize("n", [120, oracle_module.DENSE_MAX_N + 90])
 def test_compiled_tables_equal_the_python_oracles(n):
     """The compiled per-node tables hold the same near lists, radii and cached distances
     as the chunked scipy build of the pure-Python oracle."""
-    from sedmag import ordering_kernels as ok
+    from sedmag.planning.ordering import oracle_kernels as ok
 
-    g = ordering._as_graph(connected_geometric(n, 10.0, np.random.default_rng(n)))
-    oracle = ordering._build_oracle(g, ordering._Adjacency.from_csr(g), 10, 0)
-    limit0 = math.inf if n <= ordering._DENSE_MAX_N else \
-        ordering._RADIUS_FACTOR * float(np.median(g.data))
+    g = common.as_graph(connected_geometric(n, 10.0, np.random.default_rng(n)))
+    oracle = oracle_module.build_oracle(g, common.Adjacency.from_csr(g), 10, 0)
+    limit0 = math.inf if n <= oracle_module.DENSE_MAX_N else \
+        oracle_module.RADIUS_FACTOR * float(np.median(g.data))
     ip, ind = g.indptr.astype(np.int64), g.indices.astype(np.int64)
     ptr, cols, vals, passes, radius = ok.near_tables(ip, ind, g.data, 10, limit0)
     orc = ok.new_oracle(ip, ind, g.data, radius, None)
     ok.fill_tables(orc, ptr, cols, vals, np.lexsort((np.arange(n), passes)))
-    near_ptr, near_idx = ordering._drop_self(ptr, cols)
+    near_ptr, near_idx = scalable._drop_self(ptr, cols)
     assert radius.tolist() == oracle.radius
     assert [near_idx[near_ptr[i]:near_ptr[i + 1]].tolist() for i in range(n)] == oracle.near
     assert dict(orc[3]) == oracle.cache

@@ -15,11 +15,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import sedmag.ordering
+import sedmag.planning.ordering.exact
 from contract import run_in_process
 from sedmag import Scenario, get_planner, run_mission
 from sedmag.core.errors import OutputError
-from sedmag.ordering import exact_dft_order
 from sedmag.outputs import (
     STAGING_PREFIX,
     Output,
@@ -28,6 +27,7 @@ from sedmag.outputs import (
     commit_files,
     recover_stale,
 )
+from sedmag.planning.ordering import exact_dft_order
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 
@@ -353,7 +353,7 @@ def test_exact_search_is_the_same_on_a_slow_machine(monkeypatch):
         clock[0] += 3600.0
         return clock[0]
 
-    monkeypatch.setattr(sedmag.ordering.time, "monotonic", slow)
+    monkeypatch.setattr(sedmag.planning.ordering.exact.time, "monotonic", slow)
     slowed = exact_dft_order(g, 0, max_expansions=3000)
     assert fast.stopped_by == slowed.stopped_by == "expansions"
     assert fast.expanded == slowed.expanded == 3000

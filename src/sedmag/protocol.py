@@ -38,7 +38,7 @@ from scipy.sparse import csr_matrix
 from sedmag.core.config import DroneConfig, LocalizationConfig, RadioConfig
 
 if TYPE_CHECKING:
-    from sedmag.graph import GraphReduction
+    from sedmag.planning.graph import GraphReduction
 
 __all__ = [
     "MissionBrief",
@@ -205,11 +205,11 @@ class NeighbourTables:
     @cached_property
     def reduction(self) -> GraphReduction:
         """The paper's graph reduction of these tables
-        (:func:`sedmag.graph.graph_reduction`), computed on first use and then shared
+        (:func:`sedmag.planning.graph.graph_reduction`), computed on first use and then shared
         (read-only): every drone of a mission holds the same tables and would compute the
         same reduction over the whole field (issue 13: with 10 drones on 100,000
         sensors, the ten reductions took 9.4 of the mission's 88 CPU s)."""
-        from sedmag.graph import graph_reduction
+        from sedmag.planning.graph import graph_reduction
 
         out = graph_reduction(self.links)
         for a in (out.fixed, out.hinge, out.removal_order, out.restored):

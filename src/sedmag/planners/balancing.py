@@ -25,7 +25,7 @@ from the slowest cell to a faster neighbour:
 Predictors (``predictor=``):
 
 * ``"paper"``: the paper's statistical estimate, ``T = n E[path per target] / v`` with
-  the corrected estimator :func:`sedmag.analysis.expected_path_per_target` (eq. 9's
+  the corrected estimator :func:`sedmag.planning.analysis.expected_path_per_target` (eq. 9's
   ``f(theta)`` is not a density; the estimator averages the gray area over a uniform
   probe direction instead) at the cell's density ``delta = (1 + mean number of target
   neighbours) / (pi r^2)``, which the drone knows from the neighbour tables;
@@ -47,7 +47,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
-from sedmag.analysis import expected_path_per_target
+from sedmag.planning.analysis import expected_path_per_target
 
 __all__ = ["PREDICTORS", "predict_cell_time", "balance_cells"]
 

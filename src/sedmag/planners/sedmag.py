@@ -3,7 +3,7 @@
 1. Hello: collect the neighbour graph G, weighted by RSS-estimated link lengths.
 2. Root: beacon from the start at sensor range, doubling up to full power (a spiral if
    nobody answers even then); the sensor reporting the smallest distance is the root.
-3. Visiting order over G from the root (:mod:`sedmag.ordering`): the paper's exact
+3. Visiting order over G from the root (:mod:`sedmag.planning.ordering`): the paper's exact
    depth-first-tree search, or the scalable solver (default).
 4. For each target in order: pick the visited neighbour ``P`` that minimizes (flight to
    P's believed position + estimated link P-target), fly there and beacon so the target
@@ -27,10 +27,10 @@ from typing import Any, ClassVar
 import numpy as np
 
 from sedmag.core.validation import Interval, Limit, OneOf, check_fields
-from sedmag.ordering import METHODS, visiting_order
 from sedmag.planners.base import first_contact
 from sedmag.planners.visits import SensorVisits
 from sedmag.planners.wsa import wsa_search
+from sedmag.planning.ordering import METHODS, visiting_order
 from sedmag.protocol import MissionBrief, PlanGenerator
 
 __all__ = ["SedmagPlanner"]

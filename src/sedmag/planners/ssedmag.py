@@ -45,7 +45,7 @@ covers every plausible point, at most the paper's ``2 d0``: fewer repeats, short
 narrower probes.
 
 SSEDMAG-reduced (Sec. III-B-2): the drone computes the graph reduction of
-:mod:`sedmag.graph` from the neighbour tables (each sensor could do it from its 2-hop
+:mod:`sedmag.planning.graph` from the neighbour tables (each sensor could do it from its 2-hop
 table; the result is the same), visits only the fixed sensors in the visiting order
 over the reduced graph (root: the fixed sensor nearest by RSS), and lets removed sensors
 localize from the beacons sent around their fixed neighbours: they are not targeted
@@ -71,13 +71,13 @@ from typing import Any, ClassVar
 import numpy as np
 
 from sedmag.core.validation import Interval, Limit, OneOf
-from sedmag.ordering import visiting_order
 from sedmag.physics.grid import BallGrid
 from sedmag.physics.localization import can_localize_ragged
 from sedmag.planners.balancing import PREDICTORS, balance_cells
 from sedmag.planners.base import DroneControl, first_contact
 from sedmag.planners.sectors import Balancer
 from sedmag.planners.sedmag import SedmagPlanner, _Sedmag, order_facts
+from sedmag.planning.ordering import visiting_order
 from sedmag.protocol import (
     Action,
     Beacon,
@@ -272,7 +272,7 @@ class SsedmagPlanner(SedmagPlanner):
 @dataclass(frozen=True)
 class SsedmagReducedPlanner(SsedmagPlanner):
     """SSEDMAG-reduced: SSEDMAG over the fixed sensors of the graph reduction
-    (paper Sec. III-B-2, :func:`sedmag.graph.graph_reduction`)."""
+    (paper Sec. III-B-2, :func:`sedmag.planning.graph.graph_reduction`)."""
 
     name: str = "ssedmag-reduced"
     reduced: bool = True

@@ -1,24 +1,25 @@
-"""Compiled (numba) form of :mod:`sedmag.ordering`'s sparse visiting-order solver.
+"""Compiled (numba) form of the sparse visiting-order solver's distances and its first tour.
 
 The sparse solver (distance tables with a cache of exact graph distances, landmark (ALT)
 lower bounds, A* on demand, nearest-neighbour start, 2-opt and Or-opt with candidate
 lists and don't-look bits, iterated local search with local double-bridge kicks) was pure
 Python: about 40 % of a 10,000-sensor SEDMAG mission. This module is the same algorithm,
 move for move, compiled with numba (already the project's dependency for trilateration):
-the pure-Python solver stays in :mod:`sedmag.ordering` as the reference, and the tests
-check that both return the same order on random graphs.
+the pure-Python solver stays in :mod:`sedmag.planning.ordering.scalable` as the
+reference, and the tests check that both return the same order on random graphs.
 
 No well-kept compiled library fits this problem: LKH-3 (elkai), fast-tsp, OR-Tools and
 PyVRP take a dense ``N x N`` matrix (800 MB at 10,000 sensors, 80 GB at 100,000) or a
 Python callback per distance, while this metric (shortest paths of a sparse graph) is
-computed on demand. Up to 2,000 sensors :mod:`sedmag.ordering` uses LKH-3 on the dense
+computed on demand. Up to 2,000 sensors the order uses LKH-3 on the dense
 matrix; this kernel is for the larger fields.
 
 State shared by the functions (the "oracle" tuple ``orc``): the graph's CSR arrays
 ``(indptr, indices, weights)``, the distance ``cache`` and the known ``lower`` bounds
 (numba typed dicts keyed ``min * n + max``), the table ``radius`` of each node (every
 node closer than it is cached), the landmark distances ``lms`` (``(n, L)``; ``L = 0``:
-none, small graphs) and scratch arrays of the searches (reset after each one).
+none, small graphs) and scratch arrays of the searches (reset after each one). The local
+search over the tour is in :mod:`sedmag.planning.ordering.tour_kernels`.
 """
 
 from __future__ import annotations
@@ -33,12 +34,15 @@ from numba import types
 from numba.typed import Dict
 
 __all__ = ["new_oracle", "near_tables", "fill_tables", "nn_tour", "pair_distances",
-           "shortest_path", "make_feasible", "improve"]
+           "shortest_path", "make_feasible"]
 
 _INF = math.inf
-_ACTIVE_LANDMARKS = 4  # as sedmag.ordering._ACTIVE_LANDMARKS
 
-_jit = numba.njit(cache=True, nogil=True)
+
+_ACTIVE_LANDMARKS = 4  # as sedmag.planning.ordering.oracle._ACTIVE_LANDMARKS
+
+
+jit = numba.njit(cache=True, nogil=True)
 
 
 def new_oracle(indptr: np.ndarray, indices: np.ndarray, weights: np.ndarray,
@@ -54,10 +58,10 @@ def new_oracle(indptr: np.ndarray, indices: np.ndarray, weights: np.ndarray,
             np.zeros(n, dtype=np.bool_), np.full(n, np.nan), np.full(n, -1, dtype=np.int64))
 
 
-@_jit
+@jit
 def near_tables(ip: np.ndarray, ind: np.ndarray, w: np.ndarray, kk: int,
                 limit0: float) -> tuple[np.ndarray, ...]:
-    """Each node's distance table, as ``sedmag.ordering._build_oracle`` makes it with
+    """Each node's distance table, as ``oracle.build_oracle`` makes it with
     scipy's Dijkstra in chunks, but one bounded search per node (no dense ``(chunk, N)``
     block, which made that build quadratic in N).
 
@@ -128,7 +132,7 @@ def near_tables(ip: np.ndarray, ind: np.ndarray, w: np.ndarray, kk: int,
     return ptr, cols[:m].copy(), vals[:m].copy(), passes, radius
 
 
-@_jit
+@jit
 def fill_tables(orc: Any, ptr: np.ndarray, cols: np.ndarray, vals: np.ndarray,
                 nodes: np.ndarray) -> None:
     """Cache every table entry, node by node in the order ``nodes`` (a later value of a
@@ -140,12 +144,12 @@ def fill_tables(orc: Any, ptr: np.ndarray, cols: np.ndarray, vals: np.ndarray,
             cache[_key(i, cols[q], n)] = vals[q]
 
 
-@_jit
+@jit
 def _key(a: int, b: int, n: int) -> int:
     return a * n + b if a < b else b * n + a
 
 
-@_jit
+@jit
 def _dijkstra_to(orc: Any, src: int, dst: int, limit: float, track: bool) -> float:
     """``d(src, dst)`` if below ``limit``, else inf; caches every settled node's distance
     from ``src``; with ``track``, leaves shortest-path predecessors in ``orc[10]`` (the
@@ -182,10 +186,10 @@ def _dijkstra_to(orc: Any, src: int, dst: int, limit: float, track: bool) -> flo
     return result
 
 
-@_jit
+@jit
 def _astar_to(orc: Any, src: int, dst: int, limit: float) -> float:
     """A* for ``d(src, dst)`` with the ALT bound of the few best landmarks
-    (``sedmag.ordering._astar_to``)."""
+    (``oracle._astar_to``)."""
     ip, ind, w, cache = orc[0], orc[1], orc[2], orc[3]
     lms, best, done, heur = orc[6], orc[7], orc[8], orc[9]
     n = best.shape[0]
@@ -233,10 +237,10 @@ def _astar_to(orc: Any, src: int, dst: int, limit: float) -> float:
     return result
 
 
-@_jit
-def _upto(orc: Any, a: int, b: int, bound: float) -> float:
+@jit
+def distance_upto(orc: Any, a: int, b: int, bound: float) -> float:
     """``d(a, b)`` if it is ``< bound``, else inf (or the exact value if known): the
-    ``_DistanceOracle.upto`` of :mod:`sedmag.ordering`."""
+    ``_DistanceOracle.upto`` of :mod:`sedmag.planning.ordering`."""
     cache, lower, radius, lms = orc[3], orc[4], orc[5], orc[6]
     n = radius.shape[0]
     key = _key(a, b, n)
@@ -265,21 +269,21 @@ def _upto(orc: Any, a: int, b: int, bound: float) -> float:
     return d
 
 
-@_jit
-def _d(orc: Any, a: int, b: int) -> float:
-    return _upto(orc, a, b, _INF)
+@jit
+def distance(orc: Any, a: int, b: int) -> float:
+    return distance_upto(orc, a, b, _INF)
 
 
-@_jit
+@jit
 def pair_distances(orc: Any, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Exact ``d(a[i], b[i])`` (m), in order (each query may fill the cache)."""
     out = np.empty(a.shape[0])
     for i in range(a.shape[0]):
-        out[i] = _d(orc, a[i], b[i])
+        out[i] = distance(orc, a[i], b[i])
     return out
 
 
-@_jit
+@jit
 def shortest_path(orc: Any, a: int, b: int) -> np.ndarray:
     """Nodes of a shortest path from ``a`` to ``b`` (both included)."""
     parent = orc[10]
@@ -295,9 +299,9 @@ def shortest_path(orc: Any, a: int, b: int) -> np.ndarray:
     return path
 
 
-@_jit
+@jit
 def make_feasible(orc: Any, tour: np.ndarray) -> np.ndarray:
-    """``sedmag.ordering._make_feasible``: insert the unplaced nodes of a shortest path
+    """``oracle.make_feasible``: insert the unplaced nodes of a shortest path
     before any node without an earlier neighbour, drop later duplicates."""
     ip, ind = orc[0], orc[1]
     n = tour.shape[0]
@@ -327,7 +331,7 @@ def make_feasible(orc: Any, tour: np.ndarray) -> np.ndarray:
     return out[:m]
 
 
-@_jit
+@jit
 def _nearest_unvisited(orc: Any, src: int, visited: np.ndarray) -> int:
     ip, ind, w, cache = orc[0], orc[1], orc[2], orc[3]
     best, done = orc[7], orc[8]
@@ -359,9 +363,9 @@ def _nearest_unvisited(orc: Any, src: int, visited: np.ndarray) -> int:
     return found
 
 
-@_jit
+@jit
 def nn_tour(orc: Any, near_ptr: np.ndarray, near_idx: np.ndarray, root: int) -> np.ndarray:
-    """Greedy nearest-unvisited open tour from ``root`` (``sedmag.ordering._nn_tour``)."""
+    """Greedy nearest-unvisited open tour from ``root`` (``oracle.nn_tour``)."""
     n = near_ptr.shape[0] - 1
     visited = np.zeros(n, dtype=np.bool_)
     visited[root] = True
@@ -381,249 +385,3 @@ def nn_tour(orc: Any, near_ptr: np.ndarray, near_idx: np.ndarray, root: int) -> 
         tour[step] = nxt
         cur = nxt
     return tour
-
-
-@_jit
-def _reverse(t: np.ndarray, pos: np.ndarray, lo: int, hi: int) -> None:
-    t[lo:hi + 1] = t[lo:hi + 1][::-1].copy()
-    for k in range(lo, hi + 1):
-        pos[t[k]] = k
-
-
-@_jit
-def _move_segment(t: np.ndarray, pos: np.ndarray, s: int, e: int, q: int,
-                  reverse: bool) -> None:
-    seg = t[s:e + 1].copy()
-    if reverse:
-        seg = seg[::-1].copy()
-    if q > e:
-        lo, hi = s, q
-        new = np.concatenate((t[e + 1:q + 1], seg))
-    else:
-        lo, hi = q + 1, e
-        new = np.concatenate((seg, t[q + 1:s]))
-    t[lo:hi + 1] = new
-    for k in range(lo, hi + 1):
-        pos[t[k]] = k
-
-
-@_jit
-def _two_opt(orc: Any, t: np.ndarray, pos: np.ndarray, cp: np.ndarray, ci: np.ndarray,
-             eps: float, a: int, touched: np.ndarray) -> tuple[int, float]:
-    """``_PathTour._two_opt``: (number of touched nodes, length decrease); 0: no move."""
-    n = t.shape[0]
-    i = pos[a]
-    if i + 1 < n:
-        sa = t[i + 1]
-        d_a = _d(orc, a, sa)
-        for k in range(cp[a], cp[a + 1]):
-            c = ci[k]
-            dac = _d(orc, c, a)
-            if dac >= d_a - eps:
-                break
-            j = pos[c]
-            if j == i + 1 or j + 1 == i:
-                continue
-            if j + 1 < n:
-                sc = t[j + 1]
-                d_c = _d(orc, c, sc)
-                new = _upto(orc, sa, sc, d_a + d_c - dac - eps)
-                if d_a + d_c - dac - new > eps:
-                    if i < j:
-                        _reverse(t, pos, i + 1, j)
-                    else:
-                        _reverse(t, pos, j + 1, i)
-                    touched[0], touched[1], touched[2], touched[3] = a, sa, c, sc
-                    return 4, d_a + d_c - dac - new
-            elif i < j:
-                _reverse(t, pos, i + 1, j)
-                touched[0], touched[1], touched[2] = a, sa, c
-                return 3, d_a - dac
-    else:
-        for k in range(cp[a], cp[a + 1]):
-            c = ci[k]
-            j = pos[c]
-            if j + 1 >= i:
-                continue
-            sc = t[j + 1]
-            gain = _d(orc, c, sc) - _d(orc, c, a)
-            if gain > eps:
-                _reverse(t, pos, j + 1, i)
-                touched[0], touched[1], touched[2] = a, c, sc
-                return 3, gain
-    if i >= 1:
-        pa = t[i - 1]
-        d_a = _d(orc, pa, a)
-        for k in range(cp[a], cp[a + 1]):
-            c = ci[k]
-            dac = _d(orc, c, a)
-            if dac >= d_a - eps:
-                break
-            j = pos[c]
-            if j == 0 or j == i - 1 or j - 1 == i:
-                continue
-            pc = t[j - 1]
-            d_c = _d(orc, pc, c)
-            new = _upto(orc, pa, pc, d_a + d_c - dac - eps)
-            if d_a + d_c - dac - new > eps:
-                if i < j:
-                    _reverse(t, pos, i, j - 1)
-                else:
-                    _reverse(t, pos, j, i - 1)
-                touched[0], touched[1], touched[2], touched[3] = a, pa, c, pc
-                return 4, d_a + d_c - dac - new
-    return 0, 0.0
-
-
-@_jit
-def _or_opt(orc: Any, t: np.ndarray, pos: np.ndarray, cp: np.ndarray, ci: np.ndarray,
-            eps: float, a: int, touched: np.ndarray) -> tuple[int, float]:
-    """``_PathTour._or_opt``: (number of touched nodes, length decrease); 0: no move."""
-    n = t.shape[0]
-    i = pos[a]
-    for span in range(5):
-        if span == 0:
-            s, e = i, i
-        elif span == 1:
-            s, e = i, i + 1
-        elif span == 2:
-            s, e = i - 1, i
-        elif span == 3:
-            s, e = i, i + 2
-        else:
-            s, e = i - 2, i
-        if s < 1 or e >= n:
-            continue
-        p, first, last = t[s - 1], t[s], t[e]
-        if e + 1 < n:
-            nx = t[e + 1]
-            through = _d(orc, p, first) + _d(orc, last, nx)
-            removed = through - _upto(orc, p, nx, through - eps)
-        else:
-            nx = -1
-            removed = _d(orc, p, first)
-        if removed <= eps:
-            continue
-        other = last if a == first else first
-        for k in range(cp[a], cp[a + 1]):
-            c = ci[k]
-            dac = _d(orc, c, a)
-            if dac >= removed - eps:
-                break
-            j = pos[c]
-            if s <= j <= e:
-                continue
-            if c != p:
-                if j + 1 < n:
-                    sc = t[j + 1]
-                    base = dac - _d(orc, c, sc)
-                    add = base + _upto(orc, other, sc, removed - base - eps)
-                else:
-                    sc = -1
-                    add = dac
-                if removed - add > eps:
-                    _move_segment(t, pos, s, e, j, a != first)
-                    touched[0], touched[1], touched[2] = p, nx, c
-                    touched[3], touched[4], touched[5] = sc, first, last
-                    return 6, removed - add
-            if j >= 1 and c != nx:
-                pc = t[j - 1]
-                base = dac - _d(orc, pc, c)
-                add = base + _upto(orc, pc, other, removed - base - eps)
-                if removed - add > eps:
-                    _move_segment(t, pos, s, e, j - 1, a != last)
-                    touched[0], touched[1], touched[2] = p, nx, c
-                    touched[3], touched[4], touched[5] = pc, first, last
-                    return 6, removed - add
-    return 0, 0.0
-
-
-@_jit
-def _optimize(orc: Any, t: np.ndarray, pos: np.ndarray, cp: np.ndarray, ci: np.ndarray,
-              eps: float, queue0: np.ndarray, length: float) -> tuple[float, int]:
-    """``_PathTour.optimize`` from the queue ``queue0``: (new length, moves made)."""
-    n = t.shape[0]
-    cap = queue0.shape[0] + n + 1
-    ring = np.empty(cap, dtype=np.int64)
-    head = 0
-    size = 0
-    in_queue = np.zeros(n, dtype=np.bool_)
-    for v in queue0:
-        in_queue[v] = True
-        ring[(head + size) % cap] = v
-        size += 1
-    touched = np.empty(6, dtype=np.int64)
-    moves = 0
-    while size:
-        a = ring[head]
-        head = (head + 1) % cap
-        size -= 1
-        in_queue[a] = False
-        count, gain = _two_opt(orc, t, pos, cp, ci, eps, a, touched)
-        if count == 0:
-            count, gain = _or_opt(orc, t, pos, cp, ci, eps, a, touched)
-        if count == 0:
-            continue
-        length -= gain
-        moves += 1
-        for m in range(count):
-            v = touched[m]
-            if v >= 0 and not in_queue[v]:
-                in_queue[v] = True
-                ring[(head + size) % cap] = v
-                size += 1
-        if not in_queue[a]:
-            in_queue[a] = True
-            ring[(head + size) % cap] = a
-            size += 1
-    return length, moves
-
-
-@_jit
-def _kick(orc: Any, t: np.ndarray, pos: np.ndarray, p1: int, p2: int, p3: int,
-          touched: np.ndarray) -> tuple[int, float]:
-    """``_PathTour.kick`` at the cuts ``p1 < p2 < p3``: (touched count, length change)."""
-    n = t.shape[0]
-    if p3 - p2 < 1 or p2 - p1 < 1:
-        return 0, 0.0
-    before = _d(orc, t[p1 - 1], t[p1]) + _d(orc, t[p2 - 1], t[p2])
-    after = _d(orc, t[p1 - 1], t[p2]) + _d(orc, t[p3 - 1], t[p1])
-    if p3 < n:
-        before += _d(orc, t[p3 - 1], t[p3])
-        after += _d(orc, t[p2 - 1], t[p3])
-    touched[0], touched[1], touched[2] = t[p1 - 1], t[p1], t[p2 - 1]
-    touched[3], touched[4] = t[p2], t[p3 - 1]
-    count = 5
-    if p3 < n:
-        touched[5] = t[p3]
-        count = 6
-    t[p1:p3] = np.concatenate((t[p2:p3], t[p1:p2]))
-    for k in range(p1, p3):
-        pos[t[k]] = k
-    return count, after - before
-
-
-@_jit
-def improve(orc: Any, tour: np.ndarray, cp: np.ndarray, ci: np.ndarray, eps: float,
-            length: float, cuts: np.ndarray) -> tuple[np.ndarray, float, int]:
-    """Local search from ``tour``, then the iterated local search with the pre-drawn
-    kicks ``cuts`` (``(kicks, 3)`` sorted positions): (best tour, its length, moves).
-    ``sedmag.ordering``'s ``_PathTour.optimize`` and ``_iterated_local_search``."""
-    n = tour.shape[0]
-    t = tour.copy()
-    pos = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        pos[t[i]] = i
-    length, moves = _optimize(orc, t, pos, cp, ci, eps, t.copy(), length)
-    touched = np.empty(6, dtype=np.int64)
-    for r in range(cuts.shape[0]):
-        saved_t, saved_p, saved_len = t.copy(), pos.copy(), length
-        count, change = _kick(orc, t, pos, cuts[r, 0], cuts[r, 1], cuts[r, 2], touched)
-        if count == 0:
-            continue
-        length += change
-        length, more = _optimize(orc, t, pos, cp, ci, eps, touched[:count].copy(), length)
-        moves += more
-        if length >= saved_len - eps:
-            t, pos, length = saved_t, saved_p, saved_len
-    return t, length, moves
