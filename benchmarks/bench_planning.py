@@ -30,7 +30,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from bench_ordering import compare_small  # noqa: E402
 from sedmag import Scenario, build_deployment, get_planner, run_mission  # noqa: E402
-from sedmag.deployment import unit_disk_graph  # noqa: E402
+from sedmag.field.deployment import unit_disk_graph  # noqa: E402
 from sedmag.planning.ordering import lkh_open_path, scalable_order  # noqa: E402
 
 RANGE_M = Scenario().radio.sensor_range_m

@@ -220,23 +220,24 @@ def test_region_may_be_a_numpy_array():
 
 
 def test_oversized_deployment_file_is_refused_unread(tmp_path, monkeypatch):
-    import sedmag.deployment as dep
+    import sedmag.field.files as files
 
     f = tmp_path / "d.txt"
     f.write_text("1 0 0\n2 1 1\n")
-    monkeypatch.setattr(dep, "MAX_FILE_BYTES", 10)
+    monkeypatch.setattr(files, "MAX_FILE_BYTES", 10)
     with pytest.raises(DeploymentError, match="at most 10"):
-        dep.load_deployment(f, 12.59)
+        files.load_deployment(f, 12.59)
 
 
 def test_deployment_file_with_too_many_links_is_refused(tmp_path, monkeypatch):
-    import sedmag.deployment as dep
+    import sedmag.field.deployment as dep
+    from sedmag.field.files import load_deployment
 
     f = tmp_path / "d.txt"
     f.write_text("".join(f"{i} {i % 3} {i // 3}\n" for i in range(9)))
     monkeypatch.setattr(dep, "MAX_LINKS", 10)
     with pytest.raises(DeploymentError, match="36 neighbour links"):
-        dep.load_deployment(f, 12.59)
+        load_deployment(f, 12.59)
 
 
 def test_type_errors_are_also_type_errors():
@@ -302,7 +303,7 @@ def test_unknown_planner_name_lists_the_known_ones():
 
 
 def test_deployment_errors_are_deployment_errors(tmp_path):
-    from sedmag.deployment import load_deployment
+    from sedmag.field.files import load_deployment
 
     bad = tmp_path / "d.txt"
     bad.write_bytes(b"\x00\x01")

@@ -5,17 +5,16 @@ import pytest
 import shapely
 
 from sedmag.core.errors import DeploymentError
-from sedmag.deployment import (
+from sedmag.field.deployment import is_connected, unit_disk_graph
+from sedmag.field.files import load_deployment
+from sedmag.field.generators import (
     clustered_positions,
     generate_deployment,
     grown_positions,
     hotspot_positions,
-    is_connected,
-    load_deployment,
     uniform_positions,
-    unit_disk_graph,
 )
-from sedmag.regions import grid_sectors, grid_shape, make_region
+from sedmag.field.regions import grid_sectors, grid_shape, make_region
 
 R = 12.59
 SQUARE = make_region(((0, 0), (100, 0), (100, 100), (0, 100)))
@@ -177,7 +176,7 @@ def test_grown_kernel_places_exactly_the_first_candidates_in_range(cell):
     """The compiled growth step against the process written out by brute force: over
     one stream of candidates, each is placed iff it lies within range of a point placed
     before it (including points placed earlier in the same stream)."""
-    from sedmag.deployment import _grow_kernel
+    from sedmag.field.generators import _grow_kernel
 
     rng = np.random.default_rng(7)
     n = 150
@@ -214,10 +213,10 @@ def test_a_generated_field_with_more_links_than_supported_is_refused(monkeypatch
     """The links of a generated field are counted once it is drawn: a clustered field
     has more than the uniform estimate checked before the draw (issue 13 raised the
     limits to 1,000,000 sensors and 15,000,000 links)."""
-    import sedmag.deployment as dep
+    import sedmag.field.generators as generators
 
     # 480 uniform sensors in 100 m x 100 m: about 5,700 links expected
-    monkeypatch.setattr(dep, "MAX_LINKS", 6500)
+    monkeypatch.setattr(generators, "MAX_LINKS", 6500)
     field = generate_deployment(480, SQUARE, "grown", R, np.random.default_rng(1))
     assert field.ids.size == 480  # 5,785 links: under the limit
     with pytest.raises(DeploymentError, match=r"the clustered field of 480 sensors has \d+ "
@@ -231,7 +230,7 @@ def test_a_loaded_field_too_large_for_its_drones_is_refused(monkeypatch, tmp_pat
     import sedmag.core.config as config
     from sedmag import Scenario
     from sedmag.core.errors import ConfigError
-    from sedmag.simulator import build_deployment
+    from sedmag.field.build import build_deployment
 
     path = tmp_path / "field.txt"
     path.write_text("".join(f"{i} {5.0 * (i % 5)} {5.0 * (i // 5)}\n" for i in range(25)))

@@ -192,7 +192,7 @@ def test_deployment_files_keep_the_contract(parse_only, data):
 @given(data=file_bytes)
 def test_load_deployment_raises_only_deployment_errors(data):
     from sedmag.core.errors import DeploymentError
-    from sedmag.deployment import load_deployment
+    from sedmag.field.files import load_deployment
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "d.txt"

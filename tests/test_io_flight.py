@@ -11,6 +11,7 @@ from pyproj import Geod
 
 from sedmag import Scenario, get_planner, run_mission
 from sedmag.cli import main
+from sedmag.field.frame import LocalFrame
 from sedmag.io.flight import (
     CMD_LOITER_TIME,
     CMD_TAKEOFF,
@@ -19,7 +20,6 @@ from sedmag.io.flight import (
     qgc_plan_text,
     wpl_text,
 )
-from sedmag.io.geo import LocalFrame
 from sedmag.io.outputs import mission_outputs, save_mission
 
 GEOD = Geod(ellps="WGS84")

@@ -12,14 +12,9 @@ from pyproj import Geod
 from sedmag import Scenario, get_planner, run_mission
 from sedmag.cli import main
 from sedmag.core.errors import ConfigError, DeploymentError
-from sedmag.io.geo import (
-    LocalFrame,
-    estimates_geojson,
-    parse_origin,
-    path_geojson,
-    read_points_geojson,
-    read_region_geojson,
-)
+from sedmag.field.frame import LocalFrame, parse_origin
+from sedmag.field.geojson import read_points_geojson, read_region_geojson
+from sedmag.io.geo import estimates_geojson, path_geojson
 
 GEOD = Geod(ellps="WGS84")
 #: A field just west of Cambridge (UK), about 100 m x 100 m, as a WGS84 polygon.

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from sedmag import Scenario, get_planner, run_mission
-from sedmag.io.geo import LocalFrame
+from sedmag.field.frame import LocalFrame
 from sedmag.io.viewer import flight_times_s, viewer_figure, viewer_html
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")

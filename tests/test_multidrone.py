@@ -17,10 +17,10 @@ from scipy.spatial import cKDTree
 from sedmag import Scenario, get_planner, run_mission
 from sedmag.checks import check_planner, without_wall_times
 from sedmag.core.errors import PlannerError
+from sedmag.field.regions import equal_area_sectors, make_region
 from sedmag.planners.balancing import balance_cells, predict_cell_time
 from sedmag.planners.sectors import allocate_roots, graph_cells, repair_cells, split_sensors
 from sedmag.protocol import Gather, Post
-from sedmag.regions import equal_area_sectors, make_region
 
 DYNAMIC = ["sedmag", "ssedmag", "ssedmag-reduced", "ssedmag-reduced-balanced", "dreams"]
 R = 12.59

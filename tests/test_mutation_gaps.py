@@ -15,8 +15,8 @@ from tests.conftest import SMALL_REGION, ActionSpy
 from sedmag import Scenario, get_planner, run_mission
 from sedmag.core.config import RadioConfig
 from sedmag.core.errors import PlannerError
+from sedmag.field.build import build_deployment
 from sedmag.physics.radio import hears
-from sedmag.simulator import build_deployment
 
 
 def test_a_receiver_exactly_at_the_range_hears_under_measured_reception():

@@ -15,7 +15,7 @@ import pytest
 import sedmag
 from sedmag import Scenario, get_planner, run_mission
 from sedmag.cli import main
-from sedmag.io.shipped import SHIPPED_DEPLOYMENTS, resolve_deployment, shipped_path
+from sedmag.field.shipped import SHIPPED_DEPLOYMENTS, resolve_deployment, shipped_path
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -96,7 +96,7 @@ def _imports(path):
             yield node.module
 
 
-TRUTH_MODULES = {"sedmag.simulator", "sedmag.deployment", "sedmag.results", "sedmag.checks",
+TRUTH_MODULES = {"sedmag.simulator", "sedmag.field.deployment", "sedmag.results", "sedmag.checks",
                  "sedmag.cli", "sedmag.plotting", "scipy.spatial"}
 
 
@@ -193,7 +193,8 @@ def test_hello_link_lengths_carry_the_shadowing_noise():
     of that law, is compared with the sd over a 480-sensor field's links, within 5
     standard errors (1 / sqrt(2 m) relative for m links). Noise-free tables (sd 0) or
     one draw per link (sd 0.121 instead of 0.085) fail."""
-    from sedmag.simulator import World, build_deployment
+    from sedmag.field.build import build_deployment
+    from sedmag.simulator import World
 
     scenario = Scenario(sensors=480)
     field = build_deployment(scenario, np.random.default_rng(0))
@@ -242,7 +243,8 @@ def test_flat_reception_store_keeps_every_sensors_beacons_in_order(seed, beacons
     gathers them): after random beacons, each sensor's list (beacon_lists, received,
     the trilateration input) is exactly what it heard, in the order heard, as a plain
     per-sensor list built from the BeaconHeard observations says."""
-    from sedmag.simulator import World, build_deployment
+    from sedmag.field.build import build_deployment
+    from sedmag.simulator import World
 
     rng = np.random.default_rng(seed)
     scenario = Scenario(sensors=80)

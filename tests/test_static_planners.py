@@ -267,7 +267,7 @@ def test_static_energy_does_not_depend_on_density(name: str) -> None:
 
 def test_multi_drone_static_stays_in_sectors() -> None:
     from sedmag.core.config import DEFAULT_REGION
-    from sedmag.regions import grid_sectors, make_region
+    from sedmag.field.regions import grid_sectors, make_region
 
     result = run_mission(Scenario(sensors=120, drones=6), get_planner("zcurve"), seed=0)
     sectors = grid_sectors(make_region(DEFAULT_REGION), 6)

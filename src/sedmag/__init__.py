@@ -17,11 +17,14 @@ from sedmag.core.version import __version__
 if TYPE_CHECKING:
     from sedmag.core.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
     from sedmag.core.errors import ConfigError, DeploymentError, PlannerError, SedmagError
-    from sedmag.deployment import Deployment, generate_deployment, load_deployment
+    from sedmag.field.build import build_deployment
+    from sedmag.field.deployment import Deployment
+    from sedmag.field.files import load_deployment
+    from sedmag.field.generators import generate_deployment
     from sedmag.planners import get_planner, planner_names
     from sedmag.protocol import MissionBrief, Planner
     from sedmag.results import DroneStats, MissionResult
-    from sedmag.simulator import build_deployment, run_mission
+    from sedmag.simulator import run_mission
 
 # The names below are imported on first use (PEP 562), so that ``import sedmag`` (and the
 # ``sedmag`` command's first line of Python) costs milliseconds, not the second or two of
@@ -29,14 +32,14 @@ if TYPE_CHECKING:
 _HOME = {
     "DroneConfig": "sedmag.core.config", "LocalizationConfig": "sedmag.core.config",
     "RadioConfig": "sedmag.core.config", "Scenario": "sedmag.core.config",
-    "Deployment": "sedmag.deployment", "generate_deployment": "sedmag.deployment",
-    "load_deployment": "sedmag.deployment",
+    "Deployment": "sedmag.field.deployment", "generate_deployment": "sedmag.field.deployment",
+    "load_deployment": "sedmag.field.deployment",
     "ConfigError": "sedmag.core.errors", "DeploymentError": "sedmag.core.errors",
     "PlannerError": "sedmag.core.errors", "SedmagError": "sedmag.core.errors",
     "get_planner": "sedmag.planners", "planner_names": "sedmag.planners",
     "MissionBrief": "sedmag.protocol", "Planner": "sedmag.protocol",
     "DroneStats": "sedmag.results", "MissionResult": "sedmag.results",
-    "build_deployment": "sedmag.simulator", "run_mission": "sedmag.simulator",
+    "build_deployment": "sedmag.field.build", "run_mission": "sedmag.simulator",
 }
 
 

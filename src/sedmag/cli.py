@@ -40,7 +40,7 @@ from sedmag.core.config import (
     Scenario,
 )
 from sedmag.core.errors import OutputError, SedmagError, stop_signal_cause
-from sedmag.io.shipped import SHIPPED_DEPLOYMENTS, resolve_deployment
+from sedmag.field.shipped import SHIPPED_DEPLOYMENTS, resolve_deployment
 from sedmag.outputs import Output, check_outputs, recover_stale, write_outputs
 from sedmag.planners import get_planner, planner_names
 from sedmag.results import MissionResult
@@ -173,8 +173,8 @@ def _real_world_outputs(rw: dict[str, Any], origin: tuple[float, float] | None, 
                         result: Callable[[], MissionResult]) -> list[Output]:
     """The real-world files asked for (:mod:`sedmag.io.outputs`), one :class:`Output`
     per file (WPL and ``.plan`` are per drone), rendered after the mission."""
+    from sedmag.field.frame import LocalFrame
     from sedmag.io.flight import per_drone_paths
-    from sedmag.io.geo import LocalFrame
     from sedmag.io.outputs import mission_outputs
 
     frame = None if origin is None else LocalFrame(*origin)
@@ -232,7 +232,8 @@ def _real_world_setup(rw: dict[str, Any], deployment: str | None, region: _Verti
                       drones: int, region_given: bool
                       ) -> tuple[tuple[float, float] | None, _Vertices | None]:
     """Check the real-world options before the mission; returns (origin, region)."""
-    from sedmag.io import geo
+    from sedmag.field.frame import parse_origin, points_centroid
+    from sedmag.field.geojson import read_points_geojson, read_region_geojson
     from sedmag.io.flight import per_drone_paths
 
     for option, key in _REAL_WORLD_OUTPUTS.items():
@@ -241,18 +242,18 @@ def _real_world_setup(rw: dict[str, Any], deployment: str | None, region: _Verti
                 else [rw[key]]
             for name in names:
                 _check_writable(str(name), option)
-    origin = None if rw["origin_text"] is None else geo.parse_origin(rw["origin_text"])
+    origin = None if rw["origin_text"] is None else parse_origin(rw["origin_text"])
     if rw["region_geojson"] is not None:
         if region_given:
             raise click.UsageError("give --region-geojson or --region / --region-size, "
                                    "not both")
         if not Path(rw["region_geojson"]).is_file():
             raise click.UsageError(f"--region-geojson {rw['region_geojson']}: no such file")
-        georegion = geo.read_region_geojson(rw["region_geojson"], origin=origin)
+        georegion = read_region_geojson(rw["region_geojson"], origin=origin)
         origin, region = georegion.frame.origin, georegion.vertices
     if deployment is not None and deployment.lower().endswith((".geojson", ".json")) \
             and origin is None:
-        origin = geo.points_centroid(geo.read_points_geojson(deployment)[1])
+        origin = points_centroid(read_points_geojson(deployment)[1])
     needs_geo = [o for o, k in _REAL_WORLD_OUTPUTS.items() if rw[k] is not None and k != "html"]
     if needs_geo and origin is None:
         raise click.UsageError(f"{', '.join(needs_geo)} need geographic coordinates: give "

@@ -33,12 +33,13 @@ import numpy as np
 import shapely
 from scipy.sparse import coo_matrix, csr_matrix, triu
 
-from sedmag.core.config import DEFAULT_REGION, DroneConfig, Scenario, check_drone_sensors
-from sedmag.core.errors import ConfigError, ConfigTypeError, PlannerError
+from sedmag.core.config import DroneConfig, Scenario
+from sedmag.core.errors import ConfigTypeError, PlannerError
 from sedmag.core.validation import check_planner_object, check_seed
-from sedmag.deployment import Deployment, generate_deployment, load_deployment, unit_disk_graph
 from sedmag.faults import HEARTBEAT_TIMEOUT_S, FaultState, draw_faults, faults_enabled
-from sedmag.io.shipped import resolve_deployment
+from sedmag.field.build import build_deployment
+from sedmag.field.deployment import Deployment, unit_disk_graph
+from sedmag.field.regions import equal_area_sectors, vertices
 from sedmag.physics.energy import leg_lengths, paper_energy_j, rotary_wing_energy_j
 from sedmag.physics.grid import BallGrid
 from sedmag.physics.localization import can_localize_ragged, ragged_offsets, trilaterate_ragged
@@ -67,10 +68,9 @@ from sedmag.protocol import (
     RequestBeacons,
     RequestEstimates,
 )
-from sedmag.regions import equal_area_sectors, make_region, vertices
 from sedmag.results import DroneStats, MissionResult, TraceRow, summarize_errors
 
-__all__ = ["RANGE_CLASSES", "World", "build_deployment", "run_mission"]
+__all__ = ["RANGE_CLASSES", "World", "run_mission"]
 
 #: Range classes of beacons, for the split of receptions in the metrics (World.beacon).
 RANGE_CLASSES = ("base", "probe", "ramp")
@@ -390,32 +390,6 @@ class _GroundStation:
                 out.append((i, at, gather))
                 del self.waiting[i]
         return out
-
-
-def build_deployment(scenario: Scenario, rng: np.random.Generator) -> Deployment:
-    """The scenario's deployment: loaded from its file, or drawn with ``rng``."""
-    r = scenario.radio.sensor_range_m
-    region = None if scenario.region is None else make_region(scenario.region)
-    if scenario.deployment_file is not None:
-        path = resolve_deployment(scenario.deployment_file)
-        if path.lower().endswith((".geojson", ".json")):
-            from sedmag.io.geo import load_deployment_geojson
-
-            if scenario.origin is None:
-                raise ConfigError(f"{path}: a GeoJSON deployment needs the local frame's "
-                                  f"origin (Scenario.origin or --origin LAT,LON); "
-                                  f"sedmag.io.geo.points_centroid gives the points' centre")
-            loaded = load_deployment_geojson(path, r, origin=scenario.origin, region=region)
-        else:
-            loaded = load_deployment(path, r, region=region)
-        check_drone_sensors(scenario.drones, loaded.size)
-        return loaded
-    region = region or make_region(DEFAULT_REGION)
-    n = scenario.sensors
-    if scenario.density_per_m2 is not None:
-        n = max(1, round(scenario.density_per_m2 * region.area))
-    return generate_deployment(n, region, scenario.layout, r, rng,
-                               max_resamples=scenario.max_resamples)
 
 
 def _briefs(scenario: Scenario, region: shapely.Polygon) -> list[MissionBrief]:

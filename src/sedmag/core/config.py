@@ -59,7 +59,7 @@ MAX_COORDINATE_M = 1e7
 #: the RSS-to-distance model carries no information and distances overflow.
 MAX_SIGMA_DB = 20.0
 
-#: Field generators (see :mod:`sedmag.deployment`).
+#: Field generators (see :mod:`sedmag.field.deployment`).
 LAYOUTS = ("grown", "uniform", "clustered", "hotspot")
 
 #: The CC2420's highest output power, dBm: the default ceiling of the drone's power control.
@@ -385,7 +385,7 @@ class Scenario:
     region : polygon vertices, m. ``None``: the paper's 100 m x 100 m square for generated
         fields, the sensors' bounding box padded by one sensor range for loaded ones.
     layout : ``"grown"`` (connected by construction; default), ``"uniform"``,
-        ``"clustered"`` or ``"hotspot"`` (see :mod:`sedmag.deployment`).
+        ``"clustered"`` or ``"hotspot"`` (see :mod:`sedmag.field.deployment`).
     deployment_file : a text/CSV file of ``id x y`` rows; overrides sensors and layout.
     drones : number of drones, one equal-area sector each, where each starts (static
         planners fly one route per sector; the dynamic ones split the sensors among the
@@ -393,7 +393,7 @@ class Scenario:
     radio, drone, localization : the sub-configurations.
     max_resamples : how many times a generator redraws a disconnected deployment.
     origin : (lat, lon), degrees WGS84, of the local frame's (0, 0) (azimuthal
-        equidistant, x east, y north; :mod:`sedmag.io.geo`). Needed by GeoJSON
+        equidistant, x east, y north; :mod:`sedmag.field.frame`). Needed by GeoJSON
         deployments and geographic outputs; ``None``: the field is only local metres.
     beacon_loss : probability in [0, 1) that one sensor's reception of one beacon is
         lost (a fault, :mod:`sedmag.faults`; 0: none, the paper's model).

@@ -2,7 +2,7 @@
 QGroundControl ``.plan`` JSON, and KML for Google Earth.
 
 Every writer turns a mission's trace (:attr:`MissionResult.trace`, one row per action)
-into geographic coordinates through a :class:`~sedmag.io.geo.LocalFrame`. For the
+into geographic coordinates through a :class:`~sedmag.field.frame.LocalFrame`. For the
 static planners (``zcurve``, ``scan``, ...) the trace *is* the route to fly: the file is
 the mission. For the dynamic planners (``sedmag``, ``ssedmag``, ``dreams``...) the route
 depends on what the sensors answer in flight, so the file is the *flown* trace of this
@@ -36,7 +36,8 @@ from typing import Any
 
 import numpy as np
 
-from sedmag.io.geo import LocalFrame, drone_paths
+from sedmag.field.frame import LocalFrame
+from sedmag.io.geo import drone_paths
 from sedmag.results import MissionResult
 
 __all__ = ["MissionItem", "mission_items", "wpl_text", "qgc_plan_text", "kml_text",

@@ -5,7 +5,7 @@
 or none changed). The CLI's ``sedmag run`` uses the same two functions, so each option
 has its Python equivalent::
 
-    from sedmag.io.geo import LocalFrame
+    from sedmag.field.frame import LocalFrame
     from sedmag.io.outputs import save_mission
     save_mission(result, frame=LocalFrame(52.2053, 0.1218), wpl="m.waypoints",
                  kml="m.kml", html="m.html")
@@ -16,7 +16,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from sedmag.core.errors import ConfigError
-from sedmag.io.geo import LocalFrame
+from sedmag.field.frame import LocalFrame
 from sedmag.results import MissionResult, write_files
 
 __all__ = ["GEO_OUTPUTS", "mission_outputs", "save_mission"]

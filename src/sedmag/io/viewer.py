@@ -21,7 +21,8 @@ from typing import Any
 import numpy as np
 from scipy.sparse import triu
 
-from sedmag.io.geo import LocalFrame, drone_paths
+from sedmag.field.frame import LocalFrame
+from sedmag.io.geo import drone_paths
 from sedmag.results import MissionResult
 
 __all__ = ["viewer_html", "viewer_figure", "flight_times_s"]

@@ -1,7 +1,7 @@
 """Multi-drone missions: which sensors each drone serves, decided from what drones observe.
 
 Nobody knows where the sensors are before the mission, so the sectors of the region
-(one per drone, :func:`sedmag.regions.equal_area_sectors`) only say where each drone
+(one per drone, :func:`sedmag.field.regions.equal_area_sectors`) only say where each drone
 *starts*. Which sensors it is responsible for comes from observations alone:
 
 1. Every drone collects the (network-wide) neighbour tables, then makes first contact

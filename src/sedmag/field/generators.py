@@ -1,8 +1,4 @@
-"""Sensor fields: regions, generators (grown, uniform, clustered, hotspot), file loading,
-connectivity.
-
-A :class:`Deployment` holds *true* positions. Only the simulator reads it; planners never
-receive one (see :mod:`sedmag.simulator`).
+"""Random sensor fields: the layouts grown, uniform, clustered and hotspot.
 
 Layouts
 -------
@@ -48,74 +44,34 @@ resulting fields are connected fields, i.e. drawn *conditioned on* connectivity.
 from __future__ import annotations
 
 import math
-import re
-from dataclasses import dataclass
-from pathlib import Path
 
 import numba
 import numpy as np
 import shapely
-from scipy.sparse import coo_matrix, csr_matrix
-from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from sedmag.core.config import MAX_COORDINATE_M, MAX_LINKS, MAX_SENSORS
+from sedmag.core.config import MAX_LINKS
 from sedmag.core.errors import DeploymentError
+from sedmag.field.deployment import Deployment, is_connected, link_count, unit_disk_graph
 
-__all__ = [
-    "Deployment",
-    "uniform_positions",
-    "clustered_positions",
-    "hotspot_positions",
-    "grown_positions",
-    "load_deployment",
-    "checked_deployment",
-    "generate_deployment",
-    "unit_disk_graph",
-    "is_connected",
-    "growth_budget",
-    "MAX_GROWTH_DRAWS",
-]
+__all__ = ["uniform_positions", "clustered_positions", "hotspot_positions", "grown_positions",
+           "generate_deployment", "growth_budget", "MAX_GROWTH_DRAWS"]
 
 #: Rounds of a rejection loop (uniform points in a polygon, cluster offsets) before it
 #: gives up; one or two rounds suffice for any polygon of positive area.
 MAX_REJECTION_ROUNDS = 1000
 
-#: The largest deployment file read, bytes (64 MiB).
-MAX_FILE_BYTES = 64 * 2**20
 
 #: The largest number of random candidates the grown layout may draw (about a minute).
 MAX_GROWTH_DRAWS = 20_000_000
 
+
 #: The hotspot layout's share of sensors in its dense disc.
 HOTSPOT_SHARE = 0.5
+
+
 #: The hotspot disc's radius over the square root of the region's area.
 HOTSPOT_RADIUS_FRACTION = 0.2
-
-
-@dataclass(frozen=True, eq=False)
-class Deployment:
-    """True sensor positions in a region.
-
-    Attributes
-    ----------
-    ids : (N,) int64, the sensors' identifiers (file ids, or 0..N-1 when generated).
-    positions : (N, 2) float64, true ground positions, m.
-    region : the monitoring region polygon (shapely), m.
-    """
-
-    ids: np.ndarray
-    positions: np.ndarray
-    region: shapely.Polygon
-
-    def __post_init__(self) -> None:
-        self.ids.setflags(write=False)
-        self.positions.setflags(write=False)
-
-    @property
-    def size(self) -> int:
-        """Number of sensors."""
-        return int(self.positions.shape[0])
 
 
 def uniform_positions(n: int, region: shapely.Polygon, rng: np.random.Generator) -> np.ndarray:
@@ -279,39 +235,6 @@ def _grow_kernel(out: np.ndarray, placed: int, n: int, cands: np.ndarray, head: 
     return placed, used
 
 
-def unit_disk_graph(positions: np.ndarray, range_m: float, *,
-                    tree: cKDTree | None = None) -> csr_matrix:
-    """Symmetric CSR adjacency (weights = true distances, m) of sensors within ``range_m``.
-
-    Built with a KD-tree (``query_pairs``): O(N log N), no N x N matrix. ``tree``: a
-    KD-tree of ``positions`` already built (e.g. by :func:`_link_count`).
-    """
-    n = positions.shape[0]
-    tree = cKDTree(positions) if tree is None else tree
-    pairs = tree.query_pairs(range_m, output_type="ndarray")
-    if pairs.size == 0:
-        return csr_matrix((n, n))
-    i, j = pairs[:, 0], pairs[:, 1]
-    w = np.maximum(np.linalg.norm(positions[i] - positions[j], axis=1), 1e-9)
-    m = coo_matrix((np.concatenate([w, w]), (np.concatenate([i, j]), np.concatenate([j, i]))),
-                   shape=(n, n))
-    return m.tocsr()
-
-
-def _link_count(tree: cKDTree, range_m: float) -> int:
-    """Links (unordered pairs within ``range_m``) among the points of ``tree``, counted
-    without building them."""
-    return int(tree.count_neighbors(tree, range_m) - tree.n) // 2
-
-
-def is_connected(graph: csr_matrix) -> bool:
-    """Whether the undirected graph has a single connected component."""
-    if graph.shape[0] <= 1:
-        return True
-    count, _ = connected_components(graph, directed=False)
-    return count == 1
-
-
 def generate_deployment(n: int, region: shapely.Polygon, layout: str, range_m: float,
                         rng: np.random.Generator, *, max_resamples: int = 100) -> Deployment:
     """Draw a connected deployment of ``n`` sensors (see module notes).
@@ -334,7 +257,7 @@ def generate_deployment(n: int, region: shapely.Polygon, layout: str, range_m: f
         # counted before the links are built: a clustered or hotspot field has more than
         # the uniform estimate checked before the draw (expected_links)
         tree = cKDTree(positions)
-        links = _link_count(tree, range_m)
+        links = link_count(tree, range_m)
         if links > MAX_LINKS:
             raise DeploymentError(
                 f"the {layout} field of {n} sensors has {links} neighbour links at "
@@ -348,133 +271,3 @@ def generate_deployment(n: int, region: shapely.Polygon, layout: str, range_m: f
         f"no connected {layout} deployment of {n} sensors (density {density:.4f}/m^2, "
         f"range {range_m:.2f} m) in {max_resamples} tries; use more sensors, a smaller "
         f"region, or the 'grown' layout")
-
-
-#: A sensor id: a decimal integer (no underscores, no '+').
-_ID = re.compile(r"-?[0-9]+")
-#: A coordinate: a plain decimal number, optionally with an exponent (no underscores,
-#: 'inf', 'nan' or hexadecimal, all of which Python's ``float`` would accept).
-_NUMBER = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
-_INT64 = 2**63
-
-
-def _is_number(text: str) -> bool:
-    return _NUMBER.fullmatch(text) is not None
-
-
-def _read_text(path: Path) -> str:
-    """The file's text: UTF-8, with or without a byte-order mark; anything else (UTF-16,
-    binary) is refused with a message that says what the file seems to be."""
-    try:
-        if not path.is_file():
-            raise DeploymentError(f"cannot read deployment file {path}: " + (
-                "not a regular file" if path.exists() else "no such file"))
-        if path.stat().st_size > MAX_FILE_BYTES:
-            raise DeploymentError(f"deployment file {path}: {path.stat().st_size} bytes; at "
-                                  f"most {MAX_FILE_BYTES} ({MAX_SENSORS} sensors with room "
-                                  f"for comments)")
-        data = path.read_bytes()
-    except OSError as exc:
-        raise DeploymentError(f"cannot read deployment file {path}: {exc.strerror}") from None
-    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
-        raise DeploymentError(f"{path}: UTF-16 text; save it as UTF-8 (plain text)")
-    if b"\x00" in data:
-        raise DeploymentError(f"{path}: a binary file (it contains NUL bytes), not text rows "
-                              f"of 'id x y'")
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise DeploymentError(f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at "
-                              f"offset {exc.start})") from None
-
-
-def _parse_row(path: Path, lineno: int, raw: str, fields: list[str]) -> tuple[int, float, float]:
-    bad = f"{path}:{lineno}: expected 'id x y' (integer id, finite metres), got {raw.strip()!r}"
-    if len(fields) != 3 or not _ID.fullmatch(fields[0]) or not all(
-            _NUMBER.fullmatch(f) for f in fields[1:]):
-        raise DeploymentError(bad)
-    ident, x, y = int(fields[0]), float(fields[1]), float(fields[2])
-    if not -_INT64 <= ident < _INT64:
-        raise DeploymentError(f"{path}:{lineno}: id {fields[0][:30]} does not fit a 64-bit "
-                              f"integer")
-    if not (abs(x) <= MAX_COORDINATE_M and abs(y) <= MAX_COORDINATE_M):
-        raise DeploymentError(f"{path}:{lineno}: coordinates must be finite and within "
-                              f"+-{MAX_COORDINATE_M:g} m, got {raw.strip()[:60]!r}")
-    return ident, x, y
-
-
-def load_deployment(path: str | Path, range_m: float, *,
-                    region: shapely.Polygon | None = None) -> Deployment:
-    """Load ``id x y`` rows (whitespace or comma separated, ``#`` comments) from ``path``.
-
-    A first row of three non-numeric names (a CSV header such as ``id,x,y``) is skipped.
-    The file is UTF-8 (a byte-order mark is allowed and ignored); ids are decimal integers
-    that fit 64 bits, coordinates plain decimal numbers (``1e3`` yes; ``1_0``, ``inf``,
-    ``nan``, ``0x10`` no), at most :data:`~sedmag.core.config.MAX_SENSORS` rows.
-
-    The region defaults to the bounding box of the sensors, padded by one sensor range
-    so that static planners and searches have room around the outermost sensors.
-
-    Raises
-    ------
-    DeploymentError
-        For a missing, unreadable, empty or malformed file, duplicate ids, too many
-        sensors, or a disconnected graph.
-    """
-    path = Path(path)
-    text = _read_text(path)
-    ids: list[int] = []
-    xy: list[tuple[float, float]] = []
-    for lineno, raw in enumerate(text.splitlines(), start=1):
-        line = raw.split("#", 1)[0].replace(",", " ").strip()
-        if not line:
-            continue
-        fields = line.split()
-        if not ids and len(fields) == 3 and not any(_is_number(f) for f in fields):
-            continue  # a header row
-        ident, x, y = _parse_row(path, lineno, raw, fields)
-        ids.append(ident)
-        xy.append((x, y))
-        if len(ids) > MAX_SENSORS:
-            raise DeploymentError(f"{path}: more than {MAX_SENSORS} sensors (the limit)")
-    if not ids:
-        raise DeploymentError(f"{path}: no sensors (expected rows of 'id x y')")
-    return checked_deployment(np.asarray(ids, dtype=np.int64), np.asarray(xy, dtype=float),
-                              range_m, region=region, source=str(path))
-
-
-def checked_deployment(ids: np.ndarray, positions: np.ndarray, range_m: float, *,
-                       region: shapely.Polygon | None = None,
-                       source: str = "deployment") -> Deployment:
-    """A :class:`Deployment` from loaded ids and positions (m), after the checks every
-    loaded field gets: unique ids, inside the region (default: the bounding box padded by
-    one sensor range), a connected graph at ``range_m``.
-
-    Raises
-    ------
-    DeploymentError
-        Naming ``source`` (a file name) and what is wrong.
-    """
-    path = source
-    ids_arr = np.asarray(ids, dtype=np.int64)
-    if len(np.unique(ids_arr)) != len(ids_arr):
-        raise DeploymentError(f"{path}: duplicate sensor ids")
-    positions = np.asarray(positions, dtype=float)
-    if region is None:
-        lo, hi = positions.min(axis=0) - range_m, positions.max(axis=0) + range_m
-        region = shapely.box(lo[0], lo[1], hi[0], hi[1])
-    outside = ~shapely.contains_xy(region, positions[:, 0], positions[:, 1])
-    if outside.any():
-        raise DeploymentError(f"{path}: {int(outside.sum())} sensors lie outside the region")
-    tree = cKDTree(positions)
-    links = _link_count(tree, range_m)
-    if links > MAX_LINKS:
-        raise DeploymentError(f"{path}: the sensors have {links} neighbour links at range "
-                              f"{range_m:.2f} m; at most {MAX_LINKS} are supported")
-    graph = unit_disk_graph(positions, range_m, tree=tree)
-    if not is_connected(graph):
-        count, _ = connected_components(graph, directed=False)
-        raise DeploymentError(
-            f"{path}: the sensor graph at range {range_m:.2f} m has {count} components; "
-            f"SEDMAG needs a connected deployment")
-    return Deployment(ids_arr, positions, region)

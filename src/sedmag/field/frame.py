@@ -1,0 +1,92 @@
+"""The geographic frame of a field: WGS84 in, local metres inside, WGS84 out.
+
+The simulator works in a planar frame of metres (x east, y north). A
+:class:`LocalFrame` ties that frame to the Earth: it is the azimuthal-equidistant
+projection (pyproj, ``+proj=aeqd`` on the WGS84 ellipsoid) centred on an origin
+``(lat, lon)``, which is the local point (0, 0). Distances and bearings from the origin
+are exact; across a field of a few kilometres every other distance is off by a relative
+amount of order ``(d / R)^2`` (``R`` ~ 6371 km), far below a metre. The test suite
+checks that geodesic lengths (``pyproj.Geod``) of a flown path match the planar ones to
+1e-3 relative over a 1 km field.
+
+Where the origin comes from
+---------------------------
+- ``--region-geojson FILE``: the centroid of the region polygon, so the field is centred
+  on (0, 0);
+- ``--origin LAT,LON``: given (this wins over the region's centroid);
+- a GeoJSON deployment with neither: the centroid of its points.
+
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from sedmag.core.errors import ConfigError
+
+__all__ = ["LocalFrame", "parse_origin", "points_centroid"]
+
+@dataclass(frozen=True)
+class LocalFrame:
+    """Azimuthal-equidistant frame (m, x east, y north) about ``origin``.
+
+    Attributes
+    ----------
+    lat, lon : the origin, degrees WGS84; local (0, 0).
+    """
+
+    lat: float
+    lon: float
+    _transformer: Any = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.lat) and -90.0 <= self.lat <= 90.0):
+            raise ConfigError(f"origin latitude {self.lat} must lie in [-90, 90] degrees")
+        if not (math.isfinite(self.lon) and -180.0 <= self.lon <= 180.0):
+            raise ConfigError(f"origin longitude {self.lon} must lie in [-180, 180] degrees")
+        from pyproj import CRS, Transformer
+
+        local = CRS.from_proj4(f"+proj=aeqd +lat_0={self.lat!r} +lon_0={self.lon!r} "
+                               f"+x_0=0 +y_0=0 +datum=WGS84 +units=m +no_defs")
+        object.__setattr__(self, "_transformer",
+                           Transformer.from_crs("EPSG:4326", local, always_xy=True))
+
+    @property
+    def origin(self) -> tuple[float, float]:
+        """(lat, lon), degrees."""
+        return (self.lat, self.lon)
+
+    def to_local(self, lon: Any, lat: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Degrees (lon, lat) -> local metres (x, y)."""
+        x, y = self._transformer.transform(np.asarray(lon, float), np.asarray(lat, float))
+        return np.asarray(x, float), np.asarray(y, float)
+
+    def to_wgs84(self, x: Any, y: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Local metres (x, y) -> degrees (lon, lat)."""
+        lon, lat = self._transformer.transform(np.asarray(x, float), np.asarray(y, float),
+                                               direction="INVERSE")
+        return np.asarray(lon, float), np.asarray(lat, float)
+
+
+def parse_origin(text: str) -> tuple[float, float]:
+    """``"LAT,LON"`` (degrees) -> (lat, lon), or a :class:`ConfigError` saying the form."""
+    try:
+        lat_s, lon_s = text.split(",")
+        lat, lon = float(lat_s), float(lon_s)
+    except ValueError:
+        raise ConfigError(f"origin {text!r}: expected LAT,LON in degrees, "
+                          f"e.g. 48.8584,2.2945") from None
+    LocalFrame(lat, lon)  # validates the ranges
+    return lat, lon
+
+
+def points_centroid(lonlat: np.ndarray) -> tuple[float, float]:
+    """(lat, lon) of the points' centroid, computed in a local frame about their mean."""
+    first = LocalFrame(float(lonlat[:, 1].mean()), float(lonlat[:, 0].mean()))
+    x, y = first.to_local(lonlat[:, 0], lonlat[:, 1])
+    lon, lat = first.to_wgs84(x.mean(), y.mean())
+    return float(lat), float(lon)
