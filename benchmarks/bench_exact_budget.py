@@ -16,7 +16,7 @@ import numpy as np
 from sedmag import Scenario, build_deployment
 from sedmag.planners.sedmag import SedmagPlanner
 from sedmag.planning.ordering import exact_dft_order
-from sedmag.simulator import World
+from sedmag.world.truth import World
 
 
 def main() -> None:

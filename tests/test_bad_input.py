@@ -329,12 +329,12 @@ def test_interval_ends_and_descriptions():
 
 
 def test_a_bug_is_one_line_with_status_70(tmp_path, monkeypatch):
-    import sedmag.simulator
+    import sedmag.world.mission
 
     def broken(*args, **kwargs):
         raise RuntimeError("boom\nsecond line")
 
-    monkeypatch.setattr(sedmag.simulator, "run_mission", broken)
+    monkeypatch.setattr(sedmag.world.mission, "run_mission", broken)
     code, _, stderr = run_in_process(["run", "--json", "m.json"], tmp_path)
     assert code == 70
     assert stderr.splitlines() == ["sedmag: error: internal error: RuntimeError: boom second "
@@ -349,16 +349,16 @@ def test_a_bug_is_one_line_with_status_70(tmp_path, monkeypatch):
 def test_warnings_of_a_successful_run_are_one_line_each(tmp_path, monkeypatch):
     import warnings
 
-    import sedmag.simulator
+    import sedmag.world.mission
 
-    real = sedmag.simulator.run_mission
+    real = sedmag.world.mission.run_mission
 
     def warns(*args, **kwargs):
         for _ in range(3):
             warnings.warn("overflow\nin exp", RuntimeWarning, stacklevel=1)
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(sedmag.simulator, "run_mission", warns)
+    monkeypatch.setattr(sedmag.world.mission, "run_mission", warns)
     code, _, stderr = run_in_process(["run", "--quiet", *SMALL], tmp_path)
     assert code == 0
     assert stderr.splitlines() == ["sedmag: warning: overflow in exp"]

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-import sedmag.simulator as simulator
+import sedmag.world.truth as simulator
 from cheats import STOLEN, CachingPeeker, Honest, Peeker, RangeProber
 from sedmag import RadioConfig, Scenario, run_mission
 from sedmag.checks import PlannerCheckError, check_planner

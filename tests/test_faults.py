@@ -1,4 +1,4 @@
-"""Faults (issue 11 part 3, :mod:`sedmag.faults`): lost beacons, dead sensors, a failing
+"""Faults (issue 11 part 3, :mod:`sedmag.world.faults`): lost beacons, dead sensors, a failing
 drone and a battery. Off by default; each one injected by the simulator only, and coped
 with by planners that are never told (docs/faults.md)."""
 
@@ -16,10 +16,10 @@ from contract import assert_refused, run_in_process
 from sedmag import ConfigError, DroneConfig, Scenario, get_planner, run_mission
 from sedmag.checks import check_planner, check_result, without_wall_times
 from sedmag.core.errors import ConfigTypeError
-from sedmag.faults import HEARTBEAT_TIMEOUT_S, parse_drone_failure
 from sedmag.planners.sectors import reachable_from, reassign_lost
 from sedmag.protocol import Gather, Hello, MoveTo, Post
 from sedmag.study.tasks import build_scenario
+from sedmag.world.faults import HEARTBEAT_TIMEOUT_S, parse_drone_failure
 
 SQUARE60 = ((0.0, 0.0), (60.0, 0.0), (60.0, 60.0), (0.0, 60.0))
 SMALL = Scenario(sensors=60, region=SQUARE60)

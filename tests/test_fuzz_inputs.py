@@ -25,7 +25,8 @@ import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-import sedmag.simulator
+import sedmag.field.build
+import sedmag.world.mission
 from contract import assert_refused, run_in_process
 from sedmag.planners import planner_names, planner_options
 
@@ -37,7 +38,7 @@ class StopBeforeFlying(BaseException):  # noqa: N818 - a signal, not an error
     """Raised by the stand-in ``run_mission``: every input was accepted."""
 
 
-_REAL_RUN_MISSION = sedmag.simulator.run_mission
+_REAL_RUN_MISSION = sedmag.world.mission.run_mission
 
 
 def _stand_in(scenario, planner, *, seed, **_):
@@ -51,7 +52,7 @@ def _stand_in(scenario, planner, *, seed, **_):
     if scenario.deployment_file is not None or count <= 30:
         return _REAL_RUN_MISSION(scenario, planner, seed=seed)
     if count <= 300:
-        sedmag.simulator.build_deployment(scenario, np.random.default_rng(0))
+        sedmag.field.build.build_deployment(scenario, np.random.default_rng(0))
     small = dataclasses.replace(scenario, sensors=12, density_per_m2=None,
                                 region=((0.0, 0.0), (25.0, 0.0), (25.0, 25.0), (0.0, 25.0)))
     _REAL_RUN_MISSION(small, planner, seed=seed)
@@ -60,7 +61,7 @@ def _stand_in(scenario, planner, *, seed, **_):
 
 @pytest.fixture
 def parse_only(monkeypatch):
-    monkeypatch.setattr(sedmag.simulator, "run_mission", _stand_in)
+    monkeypatch.setattr(sedmag.world.mission, "run_mission", _stand_in)
 
 
 def check_contract(args: list[str], cwd: Path) -> str:

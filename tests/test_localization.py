@@ -109,7 +109,7 @@ def test_empty_batch():
 
 def _mission_beacon_sets(monkeypatch, planner, seed):
     """Every ragged batch the simulator trilaterates in one real mission."""
-    import sedmag.simulator as sim
+    import sedmag.world.truth as sim
     from sedmag import Scenario, get_planner, run_mission
 
     seen = []

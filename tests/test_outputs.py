@@ -335,7 +335,7 @@ def test_sigint_stops_a_sweep_and_its_workers(tmp_path, start):
 
 def _graph(n: int = 40, size: float = 40.0):
     from sedmag import build_deployment
-    from sedmag.simulator import World
+    from sedmag.world.truth import World
 
     sc = Scenario(sensors=n, region=((0, 0), (size, 0), (size, size), (0, size)))
     seqs = np.random.SeedSequence(0).spawn(3)

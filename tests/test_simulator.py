@@ -96,14 +96,18 @@ def _imports(path):
             yield node.module
 
 
-TRUTH_MODULES = {"sedmag.simulator", "sedmag.field.deployment", "sedmag.results", "sedmag.checks",
-                 "sedmag.cli", "sedmag.plotting", "scipy.spatial"}
+#: Packages that hold or reach the truth (the world and the field it reads) or sit above
+#: the planners (the conformance check, studies, files, the CLI).
+TRUTH_PACKAGES = ("sedmag.world", "sedmag.field", "sedmag.checks", "sedmag.study", "sedmag.io",
+                  "sedmag.cli", "scipy.spatial")
 
 
-@pytest.mark.parametrize("path", sorted((SRC / "planners").glob("*.py")) + [SRC / "protocol.py"],
-                         ids=lambda p: p.name)
+@pytest.mark.parametrize("path", sorted((SRC / "planners").rglob("*.py")) + [SRC / "protocol.py"],
+                         ids=lambda p: str(p.relative_to(SRC)))
 def test_planner_code_cannot_import_the_truth(path):
-    assert not (set(_imports(path)) & TRUTH_MODULES)
+    reached = {m for m in _imports(path)
+               if any(m == t or m.startswith(t + ".") for t in TRUTH_PACKAGES)}
+    assert not reached
 
 
 def test_the_brief_and_observations_hold_no_positions(small_scenario):
@@ -194,7 +198,7 @@ def test_hello_link_lengths_carry_the_shadowing_noise():
     standard errors (1 / sqrt(2 m) relative for m links). Noise-free tables (sd 0) or
     one draw per link (sd 0.121 instead of 0.085) fail."""
     from sedmag.field.build import build_deployment
-    from sedmag.simulator import World
+    from sedmag.world.truth import World
 
     scenario = Scenario(sensors=480)
     field = build_deployment(scenario, np.random.default_rng(0))
@@ -217,7 +221,7 @@ def test_wall_time_covers_the_final_localization_and_the_bound(small_scenario, m
     every sensor and the Cramer-Rao bound are inside it (issue 13)."""
     import time
 
-    import sedmag.simulator as sim
+    import sedmag.world.truth as sim
 
     base = run_mission(small_scenario, get_planner("zcurve"), seed=2).wall_time_s
     original = getattr(sim.World, slow_step)
@@ -244,7 +248,7 @@ def test_flat_reception_store_keeps_every_sensors_beacons_in_order(seed, beacons
     the trilateration input) is exactly what it heard, in the order heard, as a plain
     per-sensor list built from the BeaconHeard observations says."""
     from sedmag.field.build import build_deployment
-    from sedmag.simulator import World
+    from sedmag.world.truth import World
 
     rng = np.random.default_rng(seed)
     scenario = Scenario(sensors=80)

@@ -23,8 +23,8 @@ if TYPE_CHECKING:
     from sedmag.field.generators import generate_deployment
     from sedmag.planners import get_planner, planner_names
     from sedmag.protocol import MissionBrief, Planner
-    from sedmag.results import DroneStats, MissionResult
-    from sedmag.simulator import run_mission
+    from sedmag.world.mission import run_mission
+    from sedmag.world.results import DroneStats, MissionResult
 
 # The names below are imported on first use (PEP 562), so that ``import sedmag`` (and the
 # ``sedmag`` command's first line of Python) costs milliseconds, not the second or two of
@@ -38,8 +38,8 @@ _HOME = {
     "PlannerError": "sedmag.core.errors", "SedmagError": "sedmag.core.errors",
     "get_planner": "sedmag.planners", "planner_names": "sedmag.planners",
     "MissionBrief": "sedmag.protocol", "Planner": "sedmag.protocol",
-    "DroneStats": "sedmag.results", "MissionResult": "sedmag.results",
-    "build_deployment": "sedmag.field.build", "run_mission": "sedmag.simulator",
+    "DroneStats": "sedmag.world.results", "MissionResult": "sedmag.world.results",
+    "build_deployment": "sedmag.field.build", "run_mission": "sedmag.world.mission",
 }
 
 

@@ -46,7 +46,7 @@ from sedmag.protocol import (
     PlanGenerator,
     Planner,
 )
-from sedmag.results import MissionResult
+from sedmag.world.results import MissionResult
 
 __all__ = ["PlannerCheckError", "check_planner", "check_result", "without_wall_times"]
 
@@ -300,7 +300,7 @@ def check_planner(planner: Planner, *, scenario: Scenario | None = None,
     scenario : missions to fly (default: 60 sensors in 60 m x 60 m).
     seeds : one mission per seed.
     """
-    from sedmag.simulator import run_mission
+    from sedmag.world.mission import run_mission
 
     scenario = scenario or Scenario(sensors=60, region=((0, 0), (60, 0), (60, 60), (0, 60)))
     name = planner.name

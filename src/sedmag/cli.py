@@ -43,7 +43,7 @@ from sedmag.core.errors import OutputError, SedmagError, stop_signal_cause
 from sedmag.field.shipped import SHIPPED_DEPLOYMENTS, resolve_deployment
 from sedmag.outputs import Output, check_outputs, recover_stale, write_outputs
 from sedmag.planners import get_planner, planner_names
-from sedmag.results import MissionResult
+from sedmag.world.results import MissionResult
 
 __all__ = ["cli", "main"]
 
@@ -310,7 +310,7 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         quiet: bool, beacon_loss: float, dead_sensors: float, drone_failure: str | None,
         battery_j: float | None, **real_world: Any) -> None:
     """Run one mission and report its metrics."""
-    from sedmag.simulator import run_mission
+    from sedmag.world.mission import run_mission
 
     if deployment is not None:
         found = Path(resolve_deployment(deployment))
@@ -372,7 +372,7 @@ def _stderr_is_terminal() -> bool:
 @contextmanager
 def _mission_progress(*, enabled: bool) -> Iterator[Callable[[int, int], None] | None]:
     """A tqdm bar on stderr, sensors localized / total and elapsed time, fed by
-    :func:`~sedmag.simulator.run_mission`'s ``progress``; None when disabled."""
+    :func:`~sedmag.world.mission.run_mission`'s ``progress``; None when disabled."""
     if not enabled:
         yield None
         return

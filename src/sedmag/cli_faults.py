@@ -1,4 +1,4 @@
-"""The fault options of ``sedmag run`` and ``sedmag sweep`` (:mod:`sedmag.faults`).
+"""The fault options of ``sedmag run`` and ``sedmag sweep`` (:mod:`sedmag.world.faults`).
 
 Kept apart from :mod:`sedmag.cli` so that both commands (``sweep`` lives in
 :mod:`sedmag.study.commands`) declare them from one place.
@@ -18,7 +18,7 @@ __all__ = ["fault_options", "fault_fields", "fault_scenario_keys"]
 
 def fault_options(command: Any) -> Any:
     """``--beacon-loss``, ``--dead-sensors``, ``--drone-failure``, ``--battery-j``
-    (:mod:`sedmag.faults`), shared by ``run`` and ``sweep``; all off by default."""
+    (:mod:`sedmag.world.faults`), shared by ``run`` and ``sweep``; all off by default."""
     options = [
         click.option("--beacon-loss", type=float, default=0.0, show_default=True,
                      metavar="P", help="Fault: each reception of a beacon is lost with "
@@ -41,7 +41,7 @@ def fault_fields(beacon_loss: float, dead_sensors: float, drone_failure: str | N
                  battery_j: float | None, drones: int) -> dict[str, Any]:
     """The :class:`~sedmag.core.config.Scenario` fields of the fault options, named by option
     in errors (the Scenario checks ranges and the drone index)."""
-    from sedmag.faults import parse_drone_failure
+    from sedmag.world.faults import parse_drone_failure
 
     for option, value, ok in (("--beacon-loss", beacon_loss, 0 <= beacon_loss < 1),
                               ("--dead-sensors", dead_sensors, 0 <= dead_sensors < 1)):

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 from scipy.sparse import triu
 
-from sedmag.results import MissionResult
+from sedmag.world.results import MissionResult
 
 __all__ = ["figure_png", "plot_mission", "plot_split", "plot_sweep", "save_figure"]
 
@@ -181,7 +181,7 @@ def figure_png(fig: Any, *, dpi: int = 130) -> bytes:
 
 def save_figure(fig: Any, path: str, *, dpi: int = 130) -> None:
     """Save ``fig`` as PNG atomically (temporary file, then rename)."""
-    from sedmag.results import write_files
+    from sedmag.world.results import write_files
 
     write_files([(path, figure_png(fig, dpi=dpi))])
 

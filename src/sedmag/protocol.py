@@ -11,7 +11,7 @@ yields :data:`Action` objects and is sent back one :data:`Observation` per actio
         return {"note": "planner-specific facts for the result"}
 
 This module is the planner's whole world. It imports nothing that holds true sensor
-positions, and no observation carries one: the simulator (:mod:`sedmag.simulator`) keeps
+positions, and no observation carries one: the simulator (:mod:`sedmag.world.mission`) keeps
 the truth and answers only with what a real drone could measure. Tests check that no
 object reachable from a brief or an observation is, or holds, the truth.
 
@@ -304,7 +304,7 @@ class Mailbox:
     senders : the posting drone of each message.
     messages : the messages, as posted.
     lost : drones the ground station has declared lost by now, ascending: it stopped
-        hearing their heartbeats (a failed drone, :mod:`sedmag.faults`) or they flew home
+        hearing their heartbeats (a failed drone, :mod:`sedmag.world.faults`) or they flew home
         on low battery. A :class:`Gather` counts a lost drone that has not posted to the
         topic as if it had, so nobody waits for it forever.
     """

@@ -396,7 +396,7 @@ class Scenario:
         equidistant, x east, y north; :mod:`sedmag.field.frame`). Needed by GeoJSON
         deployments and geographic outputs; ``None``: the field is only local metres.
     beacon_loss : probability in [0, 1) that one sensor's reception of one beacon is
-        lost (a fault, :mod:`sedmag.faults`; 0: none, the paper's model).
+        lost (a fault, :mod:`sedmag.world.faults`; 0: none, the paper's model).
     dead_sensors : fraction in [0, 1) of the sensors that are in the field but never
         answer (``round(F N)`` of them, drawn from the seed's fault stream; 0: none).
     drone_failure : ``(drone, time_s)``: that drone stops for good at that mission time

@@ -38,7 +38,7 @@ import numpy as np
 
 from sedmag.field.frame import LocalFrame
 from sedmag.io.geo import drone_paths
-from sedmag.results import MissionResult
+from sedmag.world.results import MissionResult
 
 __all__ = ["MissionItem", "mission_items", "wpl_text", "qgc_plan_text", "kml_text",
            "per_drone_paths", "CMD_WAYPOINT", "CMD_LOITER_TIME", "CMD_TAKEOFF"]

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from sedmag.field.frame import LocalFrame
-from sedmag.results import MissionResult
+from sedmag.world.results import MissionResult
 
 __all__ = ["estimates_geojson", "path_geojson", "drone_paths", "geodesic_length_m",
            "GEOJSON_DECIMALS"]

@@ -1,7 +1,7 @@
 """Every mission output file, rendered in memory and written together.
 
 :func:`mission_outputs` renders the requested files to ``(path, content)`` pairs;
-:func:`save_mission` writes them with :func:`sedmag.results.write_files` (all complete,
+:func:`save_mission` writes them with :func:`sedmag.world.results.write_files` (all complete,
 or none changed). The CLI's ``sedmag run`` uses the same two functions, so each option
 has its Python equivalent::
 
@@ -17,7 +17,7 @@ from pathlib import Path
 
 from sedmag.core.errors import ConfigError
 from sedmag.field.frame import LocalFrame
-from sedmag.results import MissionResult, write_files
+from sedmag.world.results import MissionResult, write_files
 
 __all__ = ["GEO_OUTPUTS", "mission_outputs", "save_mission"]
 

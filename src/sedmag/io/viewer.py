@@ -9,7 +9,7 @@ a play button with a time slider that moves a marker per drone along its path. H
 a sensor shows its id, error, Cramer-Rao bound and beacons heard (and latitude /
 longitude when the mission has a geographic frame).
 
-The page reads only the :class:`~sedmag.results.MissionResult` (its trace, region and
+The page reads only the :class:`~sedmag.world.results.MissionResult` (its trace, region and
 per-sensor arrays); time along a path is the paper's latency model (``L / v`` plus
 ``t_b`` per beacon).
 """
@@ -23,7 +23,7 @@ from scipy.sparse import triu
 
 from sedmag.field.frame import LocalFrame
 from sedmag.io.geo import drone_paths
-from sedmag.results import MissionResult
+from sedmag.world.results import MissionResult
 
 __all__ = ["viewer_html", "viewer_figure", "flight_times_s"]
 

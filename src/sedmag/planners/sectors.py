@@ -209,7 +209,7 @@ def _neighbour_owners(links: csr_matrix, part: np.ndarray, owner: np.ndarray) ->
 def reachable_from(links: csr_matrix, root: int) -> np.ndarray:
     """Indices (ascending) of the sensors connected to ``root`` in the neighbour graph:
     all of them on a connected field; without the silent or cut-off ones otherwise
-    (dead sensors, :mod:`sedmag.faults`), which no traversal from ``root`` can reach."""
+    (dead sensors, :mod:`sedmag.world.faults`), which no traversal from ``root`` can reach."""
     count, labels = connected_components(links, directed=False)
     if count == 1:
         return np.arange(links.shape[0])

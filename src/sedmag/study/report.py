@@ -12,12 +12,12 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from sedmag.results import write_files
 from sedmag.study.aggregate import RATIO_METRICS, Point, figure_points
 from sedmag.study.claims import evaluate_claim
 from sedmag.study.figures import AXIS_LABELS, PERCENT_METRICS, figure_bytes
 from sedmag.study.files import FigureSpec, Study
 from sedmag.study.stats import METHODS_TEXT, Interval, paired_comparison
+from sedmag.world.results import write_files
 
 __all__ = ["REPORT_SECTIONS", "build_report", "figure_markdown"]
 

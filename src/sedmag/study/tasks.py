@@ -195,7 +195,7 @@ def build_scenario(options: Mapping[str, Any], *, where: str = "scenario") -> Sc
     try:
         failure = None
         if options.get("drone_failure") is not None:
-            from sedmag.faults import parse_drone_failure
+            from sedmag.world.faults import parse_drone_failure
 
             failure = parse_drone_failure(str(options["drone_failure"]), "drone_failure")
         return Scenario(
@@ -221,7 +221,7 @@ def build_scenario(options: Mapping[str, Any], *, where: str = "scenario") -> Sc
 def run_task(task: MissionTask) -> dict[str, Any]:
     """Fly one task's mission; its row, with the keys of :data:`ROW_SCHEMA` in order."""
     from sedmag.planners import get_planner
-    from sedmag.simulator import run_mission
+    from sedmag.world.mission import run_mission
 
     planner = get_planner(task.planner, **task.options)
     result = run_mission(build_scenario(task.scenario), planner, seed=task.seed)

@@ -1,7 +1,7 @@
 """Faults of a real deployment: lost beacons, dead sensors, a failing drone, a battery.
 
 All four are :class:`~sedmag.core.config.Scenario` fields, off by default (the paper's model
-has none). The simulator (:mod:`sedmag.simulator`) injects them; planners are never told
+has none). The simulator (:mod:`sedmag.world.mission`) injects them; planners are never told
 (they see only their observations) and cope with what they observe. The model, decided
 where the issue is silent (docs/faults.md):
 

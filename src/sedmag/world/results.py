@@ -99,7 +99,7 @@ class MissionResult:
     sectors : each drone's sector (polygon vertices, m), where it started.
     crlb_m : (N,) each sensor's Cramer-Rao bound at its true position from the beacons it
         heard, m (infinite where fewer than enough beacons).
-    faults : with any fault on (:mod:`sedmag.faults`), what the faults did and what was
+    faults : with any fault on (:mod:`sedmag.world.faults`), what the faults did and what was
         left (the metrics' ``faults`` object, docs/faults.md); None without faults. With
         dead sensors, ``localized_ratio``, ``failure_ratio`` and ``beacons_per_sensor``
         are over the live sensors.
