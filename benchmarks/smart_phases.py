@@ -27,8 +27,9 @@ from typing import Any
 
 import numpy as np
 
-import sedmag.planners.ssedmag as ss
 from sedmag import RadioConfig, Scenario, get_planner, run_mission
+from sedmag.planners.ssedmag.log import LoggingDrone
+from sedmag.planners.ssedmag.run import SsedmagDrone
 
 # method -> phase it starts (the innermost tagged method wins, except the sweeps)
 STEPS = {"_first_contact": "first", "reach": "launch", "_reach_from": "probe",
@@ -49,8 +50,8 @@ def _tagged(fn: Callable[..., Any], phase: str) -> Callable[..., Any]:
 
 def _install() -> None:
     for name, phase in STEPS.items():
-        setattr(ss._Ssedmag, name, _tagged(getattr(ss._Ssedmag, name), phase))
-    plain = ss._LoggingDrone.beacon
+        setattr(SsedmagDrone, name, _tagged(getattr(SsedmagDrone, name), phase))
+    plain = LoggingDrone.beacon
 
     def beacon(self: Any, range_m: float, target: int | None = None, *,
                probe: bool = False) -> Generator[Any, Any, Any]:
@@ -66,14 +67,14 @@ def _install() -> None:
         counts[f"{phase}/{kind}"] += int(heard.sensors.size)
         counts[f"#{phase}"] += 1
         return heard
-    ss._LoggingDrone.beacon = beacon
+    LoggingDrone.beacon = beacon
 
-    run = ss._Ssedmag.run
+    run = SsedmagDrone.run
 
     def counted_run(self: Any) -> Generator[Any, Any, Any]:
         info = yield from run(self)
         return {**info, "_receptions": dict(self.__dict__.get("_receptions", {}))}
-    ss._Ssedmag.run = counted_run
+    SsedmagDrone.run = counted_run
 
 
 def main() -> None:

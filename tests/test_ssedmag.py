@@ -85,9 +85,9 @@ def test_sweeps_grid_plausibility_test_answers_as_the_full_scan(monkeypatch, see
     """During the final sweep SSEDMAG-reduced tests removed sensors against a grid of
     the beliefs (issue 13: the full scan over every known sensor was quadratic in N):
     every answer equals the full scan's on the same state, and both answers occur."""
-    from sedmag.planners import ssedmag
+    from sedmag.planners.ssedmag.run import SsedmagDrone
 
-    fast = ssedmag._Ssedmag._plausible_near
+    fast = SsedmagDrone._plausible_near
     seen = []
 
     def both(self, target, point, r, m):
@@ -99,7 +99,7 @@ def test_sweeps_grid_plausibility_test_answers_as_the_full_scan(monkeypatch, see
         assert got == want, (target, m)
         return got
 
-    monkeypatch.setattr(ssedmag._Ssedmag, "_plausible_near", both)
+    monkeypatch.setattr(SsedmagDrone, "_plausible_near", both)
     run_mission(Scenario(sensors=240),
                 get_planner("ssedmag-reduced", removed_margin_m=margin), seed=seed)
     assert len(seen) > 50 and True in seen
@@ -140,13 +140,13 @@ def test_deferred_estimate_fetches_fly_the_same_mission(monkeypatch, name, optio
     and the target; issue 13). Fetching every stale estimate at every fetch, as before,
     must give the same mission: the same trace, metrics and planner facts."""
     from sedmag import LocalizationConfig
-    from sedmag.planners import ssedmag
+    from sedmag.planners.ssedmag.run import SsedmagDrone
 
     setup = dict(setup)  # the parameter list is shared by reruns
     k = setup.pop("min_beacons", 3)
     scenario = Scenario(sensors=240, localization=LocalizationConfig(min_beacons=k), **setup)
     calls = {"deferred": 0, "smaller": 0}
-    scope = ssedmag._Ssedmag._refresh_scope
+    scope = SsedmagDrone._refresh_scope
 
     def counted(self, serving):
         got = scope(self, serving)
@@ -154,9 +154,9 @@ def test_deferred_estimate_fetches_fly_the_same_mission(monkeypatch, name, optio
         calls["smaller"] += got.size < np.count_nonzero(self.stale)
         return got
 
-    monkeypatch.setattr(ssedmag._Ssedmag, "_refresh_scope", counted)
+    monkeypatch.setattr(SsedmagDrone, "_refresh_scope", counted)
     fast = run_mission(scenario, get_planner(name, **options), seed=seed)
-    monkeypatch.setattr(ssedmag._Ssedmag, "_refresh_scope",
+    monkeypatch.setattr(SsedmagDrone, "_refresh_scope",
                         lambda self, serving: np.flatnonzero(self.stale))
     full = run_mission(scenario, get_planner(name, **options), seed=seed)
     assert calls["deferred"] > 100 and calls["smaller"] > 20  # the deferral did happen
@@ -174,9 +174,9 @@ def test_with_several_drones_removed_sensors_are_not_deferred(monkeypatch) -> No
     several drones those stay eager, so their estimates are fetched when the eager rule
     fetched them. (Single-drone reduced missions defer them: their beacons all come from
     the one drone.)"""
-    from sedmag.planners import ssedmag
+    from sedmag.planners.ssedmag.run import SsedmagDrone
 
-    scope = ssedmag._Ssedmag._refresh_scope
+    scope = SsedmagDrone._refresh_scope
     seen = {"checked": 0, "single": 0}
 
     def checked(self, serving):
@@ -190,7 +190,7 @@ def test_with_several_drones_removed_sensors_are_not_deferred(monkeypatch) -> No
                 seen["single"] += 1
         return got
 
-    monkeypatch.setattr(ssedmag._Ssedmag, "_refresh_scope", checked)
+    monkeypatch.setattr(SsedmagDrone, "_refresh_scope", checked)
     for drones in (4, 1):
         run_mission(Scenario(sensors=240, drones=drones), get_planner("ssedmag-reduced"),
                     seed=2)

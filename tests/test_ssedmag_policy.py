@@ -176,7 +176,7 @@ def test_removed_sensors_whose_estimate_contradicts_their_table_are_swept() -> N
 
 
 def test_log_fixes_gives_both_mirror_positions_of_beacons_on_one_line() -> None:
-    from sedmag.planners.ssedmag import log_fixes
+    from sedmag.planners.ssedmag.log import log_fixes
 
     truth = np.array([4.0, 3.0])
     log = [(x, 0.0, float(np.hypot(*(truth - (x, 0.0))))) for x in (0.0, 5.0, 10.0)]
