@@ -113,7 +113,7 @@ def figure(rows: list[dict], path: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from sedmag.plotting import save_figure
+    from sedmag.io.plots import save_figure
 
     layouts = sorted({r["layout"] for r in rows})
     fig, axes = plt.subplots(1, len(layouts), figsize=(5.5 * len(layouts), 4),

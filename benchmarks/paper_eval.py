@@ -3,7 +3,7 @@
 The paper's Monte Carlo grid (Sec. IV, Table 1): 6 densities, 80 to 480 sensors in the
 default 100 m x 100 m region, 100 seeds per point (1000-1099, the reported-results seeds),
 and the planners sedmag, ssedmag, ssedmag-reduced, dreams and zcurve, each with one drone:
-6 x 100 x 5 = 3,000 missions. They run through :func:`sedmag.experiments.run_sweep` (the
+6 x 100 x 5 = 3,000 missions. They run through :func:`sedmag.study.sweep.run_sweep` (the
 code path of ``sedmag sweep``) on ``--workers`` processes. Run as::
 
     .venv/bin/python benchmarks/paper_eval.py --workers 2 [--out benchmarks/results/paper_eval.json]
@@ -23,7 +23,7 @@ import sys
 import time
 from collections import defaultdict
 
-from sedmag.experiments import run_sweep, sweep_tasks
+from sedmag.study.sweep import run_sweep, sweep_tasks
 
 PLANNERS = ("sedmag", "ssedmag", "ssedmag-reduced", "dreams", "zcurve")
 SENSORS = (80, 160, 240, 320, 400, 480)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 
 from sedmag import Scenario, get_planner, run_mission
-from sedmag.plotting import plot_split, save_figure
+from sedmag.io.plots import plot_split, save_figure
 
 
 def main() -> None:

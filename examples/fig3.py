@@ -11,8 +11,8 @@ import argparse
 import numpy as np
 
 from sedmag import Scenario, build_deployment, get_planner, run_mission
+from sedmag.io.plots import plot_mission, save_figure
 from sedmag.planning.graph import graph_reduction
-from sedmag.plotting import plot_mission, save_figure
 
 REGION = ((0.0, 0.0), (30.0, 0.0), (30.0, 30.0), (0.0, 30.0))
 

@@ -238,10 +238,10 @@ def test_progress_bar_on_a_terminal_unless_quiet(monkeypatch, capsys, terminal, 
                                                   shown):
     """``sedmag run`` draws a bar on stderr (sensors localized / total) only when stderr
     is a terminal and --quiet is not given."""
-    import sedmag.cli as cli
+    import sedmag.cli.run as cli_run
 
-    monkeypatch.setattr(cli, "_stderr_is_terminal", lambda: terminal)
-    monkeypatch.setattr(cli, "PROGRESS_DELAY_S", 0.0)
+    monkeypatch.setattr(cli_run, "_stderr_is_terminal", lambda: terminal)
+    monkeypatch.setattr(cli_run, "PROGRESS_DELAY_S", 0.0)
     main(["run", "--sensors", "40", "--region-size", "40", "--seed", "1",
           *(["--quiet"] if quiet else [])])
     err = capsys.readouterr().err

@@ -20,7 +20,7 @@ from sedmag.io.flight import (
     qgc_plan_text,
     wpl_text,
 )
-from sedmag.io.outputs import mission_outputs, save_mission
+from sedmag.io.mission_files import mission_outputs, save_mission
 
 GEOD = Geod(ellps="WGS84")
 FRAME = LocalFrame(52.2053, 0.1218)  # Cambridge, UK

@@ -285,7 +285,7 @@ def test_the_split_plot_draws_every_drone_and_refuses_a_lone_drone():
     import matplotlib
 
     matplotlib.use("Agg")
-    from sedmag.plotting import plot_split
+    from sedmag.io.plots import plot_split
 
     r = run_mission(Scenario(sensors=80, drones=4), get_planner("ssedmag-reduced-balanced"),
                     seed=0)

@@ -19,7 +19,7 @@ import sedmag.planning.ordering.exact
 from contract import run_in_process
 from sedmag import Scenario, get_planner, run_mission
 from sedmag.core.errors import OutputError
-from sedmag.outputs import (
+from sedmag.io.commit import (
     STAGING_PREFIX,
     Output,
     _new_lock,
@@ -49,7 +49,7 @@ def crash_child(directory: Path, patch: str) -> int:
     head = textwrap.dedent(f"""
         import os, signal, sys
         sys.path.insert(0, {SRC!r})
-        import sedmag.outputs as out
+        import sedmag.io.commit as out
         calls = [0]
     """)
     tail = textwrap.dedent(f"""
@@ -121,7 +121,7 @@ def test_staging_spread_over_two_directories_recovers_from_either(tmp_path):
     code = textwrap.dedent(f"""
         import os, signal, sys
         sys.path.insert(0, {SRC!r})
-        import sedmag.outputs as out
+        import sedmag.io.commit as out
         real_replace = os.replace
         def replace(a, b):
             real_replace(a, b)
@@ -149,7 +149,7 @@ def test_a_live_writers_staging_directory_is_left_alone(tmp_path):
 
 
 def test_failed_write_changes_nothing_and_cleans_up(tmp_path, monkeypatch):
-    import sedmag.outputs as out
+    import sedmag.io.commit as out
 
     paths = old_files(tmp_path)
     real = out._write
@@ -169,7 +169,7 @@ def test_failed_write_changes_nothing_and_cleans_up(tmp_path, monkeypatch):
 
 
 def test_interrupt_after_the_commit_point_still_finishes_the_set(tmp_path, monkeypatch):
-    import sedmag.outputs as out
+    import sedmag.io.commit as out
 
     paths = old_files(tmp_path)
     real = os.replace

@@ -9,7 +9,7 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
 from sedmag import Scenario, get_planner, run_mission  # noqa: E402
-from sedmag.plotting import plot_mission  # noqa: E402
+from sedmag.io.plots import plot_mission  # noqa: E402
 
 
 def test_plot_shows_flight_order_and_end_and_keeps_the_legend_outside():

@@ -61,7 +61,7 @@ def test_tasks_are_grid_then_seed_then_series_and_ids_are_unique(tmp_path):
 
 
 def test_figure_columns_are_store_columns():
-    from sedmag.study.files import X_COLUMNS, Y_COLUMNS
+    from sedmag.study.spec import X_COLUMNS, Y_COLUMNS
 
     names = {n for n, _, _ in ROW_SCHEMA}
     assert set(X_COLUMNS) <= names and set(Y_COLUMNS) <= names

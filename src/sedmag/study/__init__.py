@@ -10,8 +10,9 @@
   :mod:`~sedmag.study.figures`, :mod:`~sedmag.study.report`: from rows to the report
 """
 
-from sedmag.study.files import Study, load_study, study_names
+from sedmag.study.files import load_study, study_names
 from sedmag.study.runner import RunSummary, run_study
+from sedmag.study.spec import Study
 from sedmag.study.store import Store, canonical_rows
 from sedmag.study.tasks import ROW_SCHEMA, MissionTask, run_task
 

@@ -10,7 +10,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from sedmag.study.files import FigureSpec
+from sedmag.study.spec import FigureSpec
 from sedmag.study.stats import Interval, mean_interval, proportion_interval
 
 __all__ = ["Point", "RATIO_METRICS", "figure_points", "group_rows", "point_interval"]

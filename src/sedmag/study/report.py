@@ -12,12 +12,12 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from sedmag.io.commit import commit_files
 from sedmag.study.aggregate import RATIO_METRICS, Point, figure_points
 from sedmag.study.claims import evaluate_claim
 from sedmag.study.figures import AXIS_LABELS, PERCENT_METRICS, figure_bytes
-from sedmag.study.files import FigureSpec, Study
+from sedmag.study.spec import FigureSpec, Study
 from sedmag.study.stats import METHODS_TEXT, Interval, paired_comparison
-from sedmag.world.results import write_files
 
 __all__ = ["REPORT_SECTIONS", "build_report", "figure_markdown"]
 
@@ -25,7 +25,7 @@ __all__ = ["REPORT_SECTIONS", "build_report", "figure_markdown"]
 REPORT_SECTIONS = ("## Provenance", "## Statistical methods")
 
 
-def _cell(iv: Interval, metric: str) -> str:
+def interval_cell(iv: Interval, metric: str) -> str:
     scale, unit = (100.0, " %") if metric in PERCENT_METRICS else (1.0, "")
     if not math.isfinite(iv.estimate):
         return "n/a"
@@ -44,7 +44,7 @@ def _table(points: Mapping[str, Sequence[Point]], fig: FigureSpec) -> str:
         cells = [f"{x:g}"]
         for label in points:
             p = next((p for p in points[label] if p.x == x), None)
-            cells.append("—" if p is None else _cell(p.interval, fig.y))
+            cells.append("—" if p is None else interval_cell(p.interval, fig.y))
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -171,5 +171,5 @@ def build_report(study: Study, rows: Sequence[Mapping[str, Any]], out_dir: str |
             files.append((out / "figures" / name, figure_bytes(points, fig.x, fig.y, name)))
         text.append(figure_markdown(study, fig, rows, f"figures/{png}"))
     files.append((out / "report.md", "\n".join(text)))
-    write_files(files)
+    commit_files(files)
     return out / "report.md"

@@ -19,7 +19,7 @@ from typing import Any
 
 from sedmag.core.errors import SedmagError
 from sedmag.study.executors import Executor, Interrupted, make_executor
-from sedmag.study.files import Study
+from sedmag.study.spec import Study
 from sedmag.study.store import Store, provenance
 from sedmag.study.tasks import MissionTask
 

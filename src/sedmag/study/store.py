@@ -49,7 +49,7 @@ def provenance() -> dict[str, str | None]:
     try:
         v = version("sedmag")
     except PackageNotFoundError:
-        from sedmag import __version__ as v
+        from sedmag.core.version import __version__ as v
     return {"sedmag_version": v, "git_commit": _git_commit()}
 
 

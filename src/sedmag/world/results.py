@@ -11,7 +11,6 @@ import io
 import json
 import math
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -23,7 +22,6 @@ __all__ = [
     "DroneStats",
     "MissionResult",
     "TraceRow",
-    "write_files",
     "TRACE_HEADER",
 ]
 
@@ -185,20 +183,6 @@ class MissionResult:
     def errors_m(self) -> np.ndarray:
         """Per-sensor location error (m), NaN where not localized."""
         return np.linalg.norm(self.estimates - self.true_positions, axis=1)
-
-
-def write_files(outputs: list[tuple[str | Path, str | bytes]]) -> None:
-    """Write several files so that either all appear complete or none changes, even
-    across a crash (see :func:`sedmag.outputs.commit_files`).
-
-    Raises
-    ------
-    OutputError
-        Naming the target that could not be written.
-    """
-    from sedmag.outputs import commit_files
-
-    commit_files(outputs)
 
 
 def summarize_errors(errors: np.ndarray) -> tuple[float, float, float]:

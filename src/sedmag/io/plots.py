@@ -137,7 +137,7 @@ def plot_sweep(summary: list[dict[str, Any]],
 
     Parameters
     ----------
-    summary : rows of :func:`sedmag.experiments.summarize`.
+    summary : rows of :func:`sedmag.study.sweep.summarize`.
     metrics : one panel per metric.
     axes : a sequence of matplotlib axes, one per metric (default: a new figure).
     planners : which planners to draw, in this order (default: all, sorted).
@@ -181,9 +181,9 @@ def figure_png(fig: Any, *, dpi: int = 130) -> bytes:
 
 def save_figure(fig: Any, path: str, *, dpi: int = 130) -> None:
     """Save ``fig`` as PNG atomically (temporary file, then rename)."""
-    from sedmag.world.results import write_files
+    from sedmag.io.commit import commit_files
 
-    write_files([(path, figure_png(fig, dpi=dpi))])
+    commit_files([(path, figure_png(fig, dpi=dpi))])
 
 
 def plot_split(result: MissionResult, ax: Any = None, *, stage: str = "final",

@@ -1,12 +1,12 @@
 """Every mission output file, rendered in memory and written together.
 
 :func:`mission_outputs` renders the requested files to ``(path, content)`` pairs;
-:func:`save_mission` writes them with :func:`sedmag.world.results.write_files` (all complete,
+:func:`save_mission` writes them with :func:`sedmag.io.commit.commit_files` (all complete,
 or none changed). The CLI's ``sedmag run`` uses the same two functions, so each option
 has its Python equivalent::
 
     from sedmag.field.frame import LocalFrame
-    from sedmag.io.outputs import save_mission
+    from sedmag.io.mission_files import save_mission
     save_mission(result, frame=LocalFrame(52.2053, 0.1218), wpl="m.waypoints",
                  kml="m.kml", html="m.html")
 """
@@ -17,7 +17,8 @@ from pathlib import Path
 
 from sedmag.core.errors import ConfigError
 from sedmag.field.frame import LocalFrame
-from sedmag.world.results import MissionResult, write_files
+from sedmag.io.commit import commit_files
+from sedmag.world.results import MissionResult
 
 __all__ = ["GEO_OUTPUTS", "mission_outputs", "save_mission"]
 
@@ -83,4 +84,4 @@ def mission_outputs(result: MissionResult, *, frame: LocalFrame | None = None,
 
 def save_mission(result: MissionResult, **paths_and_frame: object) -> None:
     """Render (:func:`mission_outputs`, same keywords) and write all files together."""
-    write_files(mission_outputs(result, **paths_and_frame))  # type: ignore[arg-type]
+    commit_files(mission_outputs(result, **paths_and_frame))  # type: ignore[arg-type]

@@ -1,7 +1,5 @@
-"""The fault options of ``sedmag run`` and ``sedmag sweep`` (:mod:`sedmag.world.faults`).
-
-Kept apart from :mod:`sedmag.cli` so that both commands (``sweep`` lives in
-:mod:`sedmag.study.commands`) declare them from one place.
+"""The fault options of ``sedmag run`` and ``sedmag sweep`` (:mod:`sedmag.world.faults`),
+declared once for both commands, and their checks.
 """
 
 from __future__ import annotations

@@ -1,0 +1,145 @@
+"""The ``sedmag`` command: its group, ``sedmag planners``, and the error contract that
+wraps every command (``run``, ``sweep`` and ``reproduce`` live in modules of their own).
+
+Built on click. The error contract: a user mistake (bad option, unreadable or malformed
+file, impossible scenario, unwritable output) ends with exactly one line on stderr,
+``sedmag: error: ...`` naming the input at fault, and exit status 1 (2 for a malformed
+command line); no traceback, and no output file (outputs are all-or-nothing, even across
+a crash: :mod:`sedmag.io.commit`). Ctrl-C prints ``sedmag: aborted`` and exits 130; a
+second Ctrl-C exits at once (SIGTERM likewise, status 143). A bug (an exception that is
+not a user mistake) also ends in one line, ``sedmag: error: internal error: ...``, exit
+70; set ``SEDMAG_TRACEBACK=1`` to see its traceback.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
+from types import FrameType
+from typing import Any
+
+import click
+
+from sedmag.cli.options import Note
+from sedmag.cli.reproduce import reproduce
+from sedmag.cli.run import run
+from sedmag.cli.sweep import sweep
+from sedmag.core.errors import SedmagError, stop_signal_cause
+from sedmag.planners import planner_names
+
+__all__ = ["cli", "main", "Interrupted"]
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="sedmag")
+def cli() -> None:
+    """Plan and simulate drone missions that localize ground IoT sensors."""
+
+
+@cli.command()
+def planners() -> None:
+    """List the planner names, one a line."""
+    for name in planner_names():
+        click.echo(name)
+
+
+for _command in (run, sweep, reproduce):
+    cli.add_command(_command)
+
+
+class Interrupted(BaseException):
+    """Raised by the first Ctrl-C (SIGINT) or SIGTERM. Not a ``KeyboardInterrupt``, so
+    that click does not print its own blank line; cleanup code (``finally``, staging
+    removal, the sweep's worker shutdown) runs as for any exception."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+#: Signals that stop a command cleanly (the exit status is 128 + the signal's number).
+_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+@contextmanager
+def _sigint_policy() -> Iterator[None]:
+    """First SIGINT or SIGTERM: raise :class:`Interrupted` (clean stop). A second one:
+    exit at once (128 + its number), whatever the first one's cleanup is doing. The
+    previous handlers are restored."""
+
+    def exit_now(signum: int, frame: FrameType | None) -> None:
+        os._exit(128 + signum)
+
+    def stop(signum: int, frame: FrameType | None) -> None:
+        for sig in _STOP_SIGNALS:
+            signal.signal(sig, exit_now)
+        raise Interrupted(signum)
+
+    try:
+        previous: list[Any] = [signal.signal(sig, stop) for sig in _STOP_SIGNALS]
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        for sig, handler in zip(_STOP_SIGNALS, previous, strict=True):
+            signal.signal(sig, handler)
+
+
+def _abort(stop: BaseException) -> None:
+    """A stop signal ended the command: one line, exit 128 + the signal's number (130 for
+    a Ctrl-C that arrived as a ``KeyboardInterrupt`` or click's ``Abort``)."""
+    click.echo("sedmag: aborted", err=True)
+    sys.exit(128 + stop.signum if isinstance(stop, Interrupted) else 130)
+
+
+def _fail(message: str, code: int) -> None:
+    click.echo(f"sedmag: error: {' '.join(message.split())}", err=True)
+    sys.exit(code)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point: run the CLI under the error contract (see the module notes)."""
+    caught: list[warnings.WarningMessage] = []
+    try:
+        with _sigint_policy(), warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("default")
+            cli.main(args=argv, prog_name="sedmag", standalone_mode=False)
+    except (Interrupted, KeyboardInterrupt, click.exceptions.Abort) as stop:
+        _abort(stop)
+    except click.ClickException as exc:
+        _fail(exc.format_message(), exc.exit_code)
+    except SedmagError as exc:
+        _fail(str(exc), 1)
+    except MemoryError:
+        _fail("out of memory; use a smaller field, region or sweep", 1)
+    except OSError as exc:
+        where = f"cannot write {exc.filename}: " if exc.filename else ""
+        _fail(f"{where}{exc.strerror or exc}", 1)
+    except Exception as exc:
+        cause = stop_signal_cause(exc)  # Ctrl-C inside compiled code (numba)
+        if cause is not None:
+            _abort(cause)
+        if os.environ.get("SEDMAG_TRACEBACK"):
+            raise
+        _fail(f"internal error: {type(exc).__name__}: {exc} (please report it; "
+              f"SEDMAG_TRACEBACK=1 shows the traceback)", 70)
+    for w in _unique(caught):
+        kind = "note" if issubclass(w.category, Note) else "warning"
+        click.echo(f"sedmag: {kind}: {' '.join(str(w.message).split())}", err=True)
+
+
+def _unique(caught: list[warnings.WarningMessage]) -> list[warnings.WarningMessage]:
+    seen: set[str] = set()
+    out = []
+    for w in caught:
+        if str(w.message) not in seen:
+            seen.add(str(w.message))
+            out.append(w)
+    return out
+

@@ -1,0 +1,236 @@
+"""The command line's shared options and checks: every option of more than one command is
+declared here, once, and its value checked here, once.
+
+``run``, ``sweep`` and ``reproduce`` take their scenario and execution options from
+:func:`scenario_options` and :func:`execution_options`; an option that is a grid axis of a
+sweep (``--sensors``, ``--density``, ``--drones``, ``--sigma``, ``--min-beacons``) is
+repeatable there and single in ``run``, under the same name. Output paths are checked
+before any work (:func:`prepare_outputs`), and informational lines are
+:class:`Note` warnings, printed by :func:`sedmag.cli.app.main` only on success.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, TypeVar
+
+import click
+from click.core import ParameterSource
+
+from sedmag.core.config import LAYOUTS, MAX_COORDINATE_M, Scenario
+from sedmag.core.errors import OutputError
+from sedmag.io.commit import Output, check_outputs, recover_stale
+from sedmag.planners import get_planner
+
+__all__ = ["FIGURE_SUFFIXES", "Note", "note", "scenario_options", "execution_options",
+           "check_writable", "prepare_outputs", "parse_region", "parse_options", "given",
+           "refuse_conflicts", "check_sweep_options"]
+
+#: Name endings accepted for figures (matplotlib renders the format from the name).
+FIGURE_SUFFIXES = (".png",)
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+class Note(UserWarning):
+    """An informational line, ``sedmag: note: ...``; like warnings it is printed when the
+    command succeeds, so a failing command still prints its error line alone."""
+
+
+def note(text: str) -> None:
+    """Print ``sedmag: note: text`` when the command succeeds."""
+    warnings.warn(text, Note, stacklevel=2)
+
+
+@dataclass(frozen=True)
+class _Option:
+    """One option's declaration. ``axis``: repeatable in a sweep (a grid axis), where
+    ``grid_help`` replaces ``help`` and the default is the empty tuple."""
+
+    flags: tuple[str, ...]
+    dest: str
+    help: str
+    type: Any = None
+    default: Any = None
+    show_default: Any = False
+    metavar: str | None = None
+    multiple: bool = False
+    axis: bool = False
+    grid_help: str | None = None
+    flag: bool = False
+
+    def decorator(self, *, grid: bool) -> Callable[[F], F]:
+        if self.flag:
+            return click.option(*self.flags, self.dest, is_flag=True, help=self.help)
+        repeat = self.multiple or (grid and self.axis)
+        return click.option(
+            *self.flags, self.dest, type=self.type,
+            default=() if repeat else self.default, multiple=repeat,
+            show_default=False if repeat else self.show_default, metavar=self.metavar,
+            help=(self.grid_help or self.help) if grid and self.axis else self.help)
+
+
+_SCENARIO: dict[str, _Option] = {o.dest: o for o in (
+    _Option(("--sensors",), "sensors", "Number of sensors to place (ignored with --deployment).",
+            type=int, default=240, show_default=True, axis=True,
+            grid_help="Sensor count (repeatable; default 80 160 240 320 400 480)."),
+    _Option(("--density",), "density", "Sensors per m^2 instead of --sensors (e.g. 0.008 to "
+            "0.048).", type=float, axis=True,
+            grid_help="Sensors per m^2 instead of --sensors (repeatable)."),
+    _Option(("--drones",), "drones", "Number of drones.", type=int, default=1,
+            show_default=True, axis=True,
+            grid_help="Drones per mission (repeatable; default 1)."),
+    _Option(("--deployment",), "deployment", "Text/CSV file of 'id x y' rows (metres, '#' "
+            "comments), or a shipped deployment by name: intel-lab.",
+            type=click.Path(dir_okay=False)),
+    _Option(("--layout",), "layout", "Generator for random fields.",
+            type=click.Choice(list(LAYOUTS)), default="grown", show_default=True),
+    _Option(("--region-size",), "region_size", "Side of the square region, m (default 100; "
+            "for files: their bounding box).", type=float),
+    _Option(("--region",), "region_text", "Region polygon vertices, m (instead of "
+            "--region-size).", metavar="'X,Y X,Y ...'"),
+    _Option(("--sigma",), "sigma_db", "Shadowing standard deviation, dB.", type=float,
+            default=math.sqrt(3), show_default="sqrt(3)", axis=True,
+            grid_help="Shadowing standard deviation, dB (repeatable; default sqrt(3))."),
+    _Option(("--altitude",), "altitude_m", "Drone altitude, m.", type=float, default=1.0,
+            show_default=True),
+    _Option(("--reception",), "reception", "Who hears a beacon: 'measured' RSS >= "
+            "sensitivity, or the ideal 'disk'.", type=click.Choice(["measured", "disk"]),
+            default="measured", show_default=True),
+    _Option(("--min-beacons",), "min_beacons", "Beacons a sensor needs before it localizes "
+            "(3 or more).", type=int, default=3, show_default=True, axis=True,
+            grid_help="Beacons a sensor needs before it localizes (repeatable; default 3)."),
+    _Option(("-o", "--option"), "planner_options", "Planner option, e.g. -o "
+            "order_method=exact-dft (repeatable).", metavar="KEY=VALUE", multiple=True),
+)}
+
+_EXECUTION: dict[str, _Option] = {o.dest: o for o in (
+    _Option(("--workers",), "workers", "Worker processes (capped at the machine's cores), or "
+            "the size of a --scheduler local cluster.", type=int, default=2,
+            show_default=True),
+    _Option(("--scheduler",), "scheduler", "Run on Dask: a scheduler address "
+            "(tcp://host:8786) or 'local' for a LocalCluster.", metavar="ADDRESS|local"),
+    _Option(("--quiet",), "quiet", "No progress bar (run: nor the metrics table).", flag=True),
+)}
+
+
+def _apply(options: list[_Option], grid: bool) -> Callable[[F], F]:
+    def decorate(command: F) -> F:
+        for option in reversed(options):
+            command = option.decorator(grid=grid)(command)
+        return command
+    return decorate
+
+
+def scenario_options(*names: str, grid: bool = False) -> Callable[[F], F]:
+    """Add the scenario options ``names`` (their destinations, e.g. ``"sigma_db"``) to a
+    command, in that order; with ``grid`` the sweep's axes are repeatable."""
+    return _apply([_SCENARIO[n] for n in names], grid)
+
+
+def execution_options(*names: str) -> Callable[[F], F]:
+    """Add ``--workers``, ``--scheduler`` and ``--quiet`` (by destination) to a command."""
+    return _apply([_EXECUTION[n] for n in names], False)
+
+
+def check_writable(path: str | None, option: str) -> None:
+    """Refuse one output path that cannot be written (a usage error, exit status 2)."""
+    if path is not None:
+        prepare_outputs([Output(option, path, lambda: b"")], {})
+
+
+def prepare_outputs(outputs: list[Output], inputs: dict[str, str | None]) -> None:
+    """Check a command's outputs before any work; finish or undo interrupted writes."""
+    try:
+        check_outputs(outputs, inputs=inputs)
+    except OutputError as exc:  # a command-line mistake: exit status 2
+        raise click.UsageError(str(exc)) from None
+    for text in recover_stale({os.path.dirname(os.path.abspath(o.path)) for o in outputs}):
+        note(text)
+
+
+def parse_region(text: str) -> tuple[tuple[float, float], ...]:
+    """``--region 'X,Y X,Y ...'`` as polygon vertices, m."""
+    try:
+        points = tuple((float(x), float(y)) for x, y in
+                       (pair.split(",") for pair in text.split()))
+    except ValueError:
+        raise click.UsageError(f"--region {text!r}: expected vertices 'X,Y X,Y X,Y ...' "
+                               f"in metres") from None
+    if len(points) < 3:
+        raise click.UsageError(f"--region {text!r}: a polygon needs at least 3 vertices")
+    if not all(abs(c) <= MAX_COORDINATE_M for p in points for c in p):
+        raise click.UsageError(f"--region {text!r}: coordinates must be finite and within "
+                               f"+-{MAX_COORDINATE_M:g} m")
+    return points
+
+
+def parse_options(pairs: tuple[str, ...]) -> dict[str, Any]:
+    """``-o KEY=VALUE`` pairs: VALUE is read as JSON (numbers, true/false, null), else
+    kept as a string; dashes in KEY become underscores; a key given twice is refused."""
+    out: dict[str, Any] = {}
+    for pair in pairs:
+        key, sep, raw = pair.partition("=")
+        if not sep or not key:
+            raise click.UsageError(f"--option {pair!r}: expected KEY=VALUE")
+        key = key.replace("-", "_")
+        if key in out:
+            raise click.UsageError(f"--option {key}: given twice")
+        try:
+            out[key] = json.loads(raw)
+        except (json.JSONDecodeError, RecursionError):
+            out[key] = raw
+    return out
+
+
+def given(name: str) -> bool:
+    """Whether option ``name`` was given on the command line (not defaulted)."""
+    source = click.get_current_context().get_parameter_source(name)
+    return source not in (None, ParameterSource.DEFAULT)
+
+
+def refuse_conflicts(deployment: str | None, density: float | None) -> None:
+    """Options that contradict each other are refused, not silently overridden."""
+    if density is not None and given("sensors"):
+        raise click.UsageError("give --sensors or --density, not both")
+    if deployment is not None:
+        for name in ("sensors", "density", "layout"):
+            if given(name):
+                raise click.UsageError(f"--{name} has no effect with --deployment (the file "
+                                       f"fixes the sensors); give one or the other")
+
+
+def check_sweep_options(planners_: tuple[str, ...], sensor_counts: tuple[int, ...],
+                        seeds: int, first_seed: int, workers: int, *,
+                        points: int | None = None) -> int:
+    """Validate a sweep's grid before any mission runs; the worker count to use.
+
+    Planner names, sensor counts (through :class:`~sedmag.core.config.Scenario`'s
+    limits), seeds, and the total size (:func:`~sedmag.study.executors.check_sweep_size`,
+    over ``points`` grid points per planner and seed, default the sensor counts); the
+    worker count is capped at the available cores, with a :class:`Note` (printed on
+    success) when it is.
+    """
+    from sedmag.study.executors import check_sweep_size, worker_count
+
+    if seeds < 1:
+        raise click.UsageError(f"--seeds {seeds}: must be >= 1")
+    if workers < 1:
+        raise click.UsageError(f"--workers {workers}: must be >= 1")
+    for name in planners_:
+        get_planner(name)
+    for n in sensor_counts:
+        if n < 1:
+            raise click.UsageError(f"--sensors {n}: must be >= 1")
+        Scenario(sensors=n)
+    total = len(planners_) * (len(sensor_counts) if points is None else points) * seeds
+    check_sweep_size(total)
+    count, text = worker_count(workers, total)
+    if text:
+        note(text)
+    return count

@@ -1,0 +1,81 @@
+"""``sedmag reproduce``: run a study (a shipped name or a ``.toml`` file) into a resumable
+store and write its report (:mod:`sedmag.study`; the study runner is the one code path
+of ``reproduce`` and ``sweep``).
+"""
+
+from __future__ import annotations
+
+import shlex
+import sys
+from pathlib import Path
+from typing import NoReturn
+
+import click
+
+from sedmag.cli.options import execution_options
+from sedmag.study.executors import Interrupted
+
+__all__ = ["reproduce", "interrupted"]
+
+
+def interrupted(exc: Interrupted, *, resumable: bool = True) -> NoReturn:
+    message = str(exc) if resumable else "aborted"  # a temporary store: nothing to resume
+    click.echo(f"sedmag: {message}", err=True)
+    sys.exit(130)
+
+
+@click.command()
+@click.argument("study_name", metavar="STUDY", required=False)
+@click.option("--list", "list_", is_flag=True, help="List the shipped studies and exit.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="Directory of the report and the results store (default: ./STUDY).")
+@execution_options("workers", "scheduler")
+@click.option("--restart", is_flag=True,
+              help="Discard a store made from another definition of the study.")
+@click.option("--format", "formats", multiple=True, type=click.Choice(["pdf", "svg"]),
+              help="Also write every figure in this format (repeatable).")
+@click.option("--report-only", is_flag=True, help="Redraw the report from the store, "
+              "running no missions (also while a run is appending to it).")
+@execution_options("quiet")
+def reproduce(study_name: str | None, list_: bool, out_dir: str | None, workers: int,
+              scheduler: str | None, restart: bool, formats: tuple[str, ...],
+              report_only: bool, quiet: bool) -> None:
+    """Run a study (a shipped name or a .toml file) into a resumable store under
+    --out and write --out/report.md; rerun the same command to resume."""
+    from sedmag.study.files import load_study, study_names
+    from sedmag.study.report import build_report
+    from sedmag.study.runner import run_study
+    from sedmag.study.store import provenance, read_rows
+
+    if list_:
+        for name in study_names():
+            click.echo(f"{name}\t{load_study(name).title}")
+        return
+    if study_name is None:
+        raise click.UsageError("give a STUDY (see sedmag reproduce --list)")
+    if workers < 1:
+        raise click.UsageError(f"--workers {workers}: must be >= 1")
+    study = load_study(study_name)
+    out = Path(out_dir or study.name)
+    command = "sedmag reproduce " + shlex.join([study_name, "--out", str(out)]
+                                               + (["--scheduler", scheduler] if scheduler
+                                                  else []))
+    rate = ""
+    if report_only:
+        rows = read_rows(out / "store", study.definition())  # works while a run appends
+        total = len(study.tasks())
+    else:
+        try:
+            summary = run_study(study, out / "store", workers=workers, scheduler=scheduler,
+                                restart=restart, progress=not quiet)
+        except Interrupted as exc:
+            interrupted(exc)
+        rows, total = summary.rows, summary.total
+        if summary.ran:
+            rate = (f"this run: {summary.ran} missions in {summary.seconds:.1f} s on "
+                    f"{summary.executor} ({summary.missions_per_second:.2f} missions/s)")
+    report = build_report(study, rows, out, total=total, provenance=provenance(),
+                          command=command, formats=formats, rate=rate)
+    click.echo(f"{report} ({len(rows)} of {total} missions; store {out / 'store'})")
+    if rate:
+        click.echo(rate)
