@@ -3,7 +3,8 @@
 mutmut can run a given list of mutant names but cannot sample, and a full run of the
 4,000-odd mutants of the core modules takes hours on a shared 2-core machine. This script
 
-1. lists every mutant name of each core module with mutmut's own generator (the same
+1. lists every mutant name of each core module (one or more files, :data:`CORE`) with
+   mutmut's own generator (the same
    names ``mutmut run`` gives them: ``sedmag.physics.radio.x_path_loss_db__mutmut_3``),
 2. draws a seeded simple random sample of ``--sample`` names per module (bottom-k of
    ``sha256(seed:name)``, so a mutant of a function whose code is the same in two versions
@@ -29,15 +30,20 @@ import subprocess
 import sys
 from pathlib import Path
 
-CORE = (
-    "src/sedmag/simulator.py",
-    "src/sedmag/localization.py",
-    "src/sedmag/radio.py",
-    "src/sedmag/graph.py",
-    "src/sedmag/planners/wsa.py",
-    "src/sedmag/planners/visits.py",
-    "src/sedmag/ordering.py",
-)
+#: The core modules, by the name the report gives them, and their source files (since the
+#: layout of issue 19 a module of the earlier reports may be several files: the simulator
+#: is world/, the visiting orders planning/ordering/, the path-loss law moved to core/).
+CORE: dict[str, tuple[str, ...]] = {
+    "world": tuple(f"src/sedmag/world/{m}.py" for m in ("truth", "flight", "station", "score",
+                                                          "mission")),
+    "localization": ("src/sedmag/physics/localization.py",),
+    "radio": ("src/sedmag/core/pathloss.py", "src/sedmag/physics/radio.py"),
+    "graph": ("src/sedmag/planning/graph.py",),
+    "wsa": ("src/sedmag/planners/wsa.py",),
+    "visits": ("src/sedmag/planners/visits.py",),
+    "ordering": tuple(f"src/sedmag/planning/ordering/{m}.py" for m in (
+        "common", "exact", "lkh", "oracle", "scalable", "tour", "visiting")),
+}
 
 
 KILLED = ("killed", "timeout")
@@ -74,15 +80,22 @@ def clopper_pearson(k: int, n: int) -> tuple[float, float]:
     return (float(ci.low), float(ci.high))
 
 
-def read_results(path: str) -> dict[str, str]:
-    """Status (killed, survived, timeout, no tests, ...) of each mutant of one file."""
+def read_results(paths: tuple[str, ...]) -> dict[str, str]:
+    """Status (killed, survived, timeout, no tests, ...) of each mutant of some files."""
     from mutmut.stats import status_by_exit_code
 
-    meta = Path("mutants") / (path + ".meta")
-    if not meta.exists():
-        return {}
-    exit_codes = json.loads(meta.read_text())["exit_code_by_key"]
-    return {name: status_by_exit_code[code] for name, code in exit_codes.items()}
+    out: dict[str, str] = {}
+    for path in paths:
+        meta = Path("mutants") / (path + ".meta")
+        if meta.exists():
+            exit_codes = json.loads(meta.read_text())["exit_code_by_key"]
+            out.update({name: status_by_exit_code[code] for name, code in exit_codes.items()})
+    return out
+
+
+def _files(module: str) -> tuple[str, ...]:
+    """The source files of a core module's name, or the file itself."""
+    return CORE.get(module, (module,))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -90,7 +103,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sample", type=int, default=150, help="mutants per module (0: all)")
     parser.add_argument("--seed", type=int, default=8, help="seed of the sample")
     parser.add_argument("--max-children", type=int, default=1, help="mutmut workers")
-    parser.add_argument("--modules", nargs="*", default=list(CORE), help="source files")
+    parser.add_argument("--modules", nargs="*", default=list(CORE),
+                        help="core module names (see CORE) or source files")
     parser.add_argument("--json", default="mutants/sample-results.json", help="output")
     parser.add_argument("--report-only", action="store_true", help="do not run mutmut")
     parser.add_argument("--rerun", action="store_true", help="rerun mutants with a result")
@@ -98,14 +112,14 @@ def main(argv: list[str] | None = None) -> int:
                         help="rerun the mutants not killed yet (after adding tests)")
     args = parser.parse_args(argv)
 
-    population = {path: mutant_names(path) for path in args.modules}
+    population = {m: [n for f in _files(m) for n in mutant_names(f)] for m in args.modules}
     drawn = {path: sample(names, args.sample, args.seed) for path, names in population.items()}
     names: list[str] = []
     if not args.report_only:
         # mutmut reruns every mutant it is given by name, so give it only the unchecked ones
         # (a larger --sample with the same seed is a superset: its extra draws run alone).
         for path in args.modules:
-            status = read_results(path)
+            status = read_results(_files(path))
             names += [name for name in drawn[path]
                       if args.rerun or status.get(name, "not checked") == "not checked"
                       or (args.rerun_survivors and status.get(name) not in KILLED)]
@@ -123,7 +137,7 @@ def main(argv: list[str] | None = None) -> int:
               f" {'notest':>6} {'other':>5} {'score':>6}  95% CI")
     print(header)
     for path in args.modules:
-        status = read_results(path)
+        status = read_results(_files(path))
         got = {name: status.get(name, "not generated") for name in drawn[path]}
         counts: dict[str, int] = {}
         for s in got.values():
