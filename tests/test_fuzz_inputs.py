@@ -146,13 +146,13 @@ sweep_single = st.one_of(
 @FAST
 @given(args=st.lists(sweep_single, max_size=4).map(lambda ps: [a for p in ps for a in p]))
 def test_sweep_command_lines_keep_the_contract(monkeypatch, args):
-    import sedmag.study.runner
+    import sedmag.cli.sweep
 
     def no_missions(study, store_dir, **_):
         raise StopBeforeFlying
 
     # sweep runs through the study runner; the contract here is about the command line
-    monkeypatch.setattr(sedmag.study.runner, "run_study", no_missions)
+    monkeypatch.setattr(sedmag.cli.sweep, "run_study", no_missions)
     with tempfile.TemporaryDirectory() as tmp:
         check_contract(["sweep", "--quiet", *args], Path(tmp))
 

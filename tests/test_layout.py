@@ -9,7 +9,8 @@ too, except under ``if TYPE_CHECKING:``), as ``ast`` sees them:
   information boundary: planners never reach the truth, the world never runs a planner's
   code but through the protocol), ``planning`` and ``field``, ``checks`` and ``io``;
 - nothing inside the layers imports the facade (``sedmag/__init__.py``, the entry point,
-  the documented re-exports ``sedmag.errors`` and ``sedmag.bounds``);
+  the documented re-exports ``sedmag.errors`` and ``sedmag.bounds``, the 0.2 import
+  paths of ``sedmag._compat``);
 - no module is over 600 lines unless its docstring says why ("over 600 lines because").
 
 The tests run the same check on a copy of the package with one upward import or one loop
@@ -40,7 +41,8 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 )
 
 #: Modules above every layer: they may import anything, and no layer may import them.
-FACADE = {"sedmag", "sedmag.__main__", "sedmag._entry", "sedmag.errors", "sedmag.bounds"}
+FACADE = {"sedmag", "sedmag.__main__", "sedmag._entry", "sedmag._compat", "sedmag.errors",
+          "sedmag.bounds"}
 
 MAX_LINES = 600
 LONG_REASON = "over 600 lines because"

@@ -12,7 +12,10 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
+from sedmag import _compat
 from sedmag.core.version import __version__
+
+_compat.install()  # the import paths of 0.2 (sedmag.simulator, ...), for one release
 
 if TYPE_CHECKING:
     from sedmag.core.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario

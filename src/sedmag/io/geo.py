@@ -124,3 +124,24 @@ def path_geojson(result: MissionResult, frame: LocalFrame) -> str:
     return _dumps({"type": "FeatureCollection", "features": feats + beacons,
                    "properties": {"origin_lat": frame.lat, "origin_lon": frame.lon,
                                   "planner": result.planner, "seed": result.seed}})
+
+
+#: Names of sedmag 0.2's ``io.geo`` that 0.3 moved into the field layer (they read
+#: inputs), kept here for one release.
+_MOVED_TO_FIELD = {**dict.fromkeys(("LocalFrame", "parse_origin", "points_centroid"),
+                                   "sedmag.field.frame"),
+                   **dict.fromkeys(("GeoRegion", "read_region_geojson", "read_points_geojson",
+                                    "load_deployment_geojson"), "sedmag.field.geojson")}
+
+
+def __getattr__(name: str) -> Any:
+    home = _MOVED_TO_FIELD.get(name)
+    if home is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import importlib
+    import warnings
+
+    warnings.warn(f"sedmag.io.geo.{name} is now {home}.{name} (the alias goes in 0.4)",
+                  DeprecationWarning, stacklevel=2)
+    return getattr(importlib.import_module(home), name)
+

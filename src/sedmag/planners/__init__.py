@@ -14,20 +14,13 @@ from typing import Any
 
 from sedmag.core.errors import PlannerError
 from sedmag.core.validation import option_names
+from sedmag.planners import static
 from sedmag.planners.dreams import DreamsPlanner
 from sedmag.planners.sedmag import SedmagPlanner
 from sedmag.planners.ssedmag import (
     SsedmagPlanner,
     SsedmagReducedBalancedPlanner,
     SsedmagReducedPlanner,
-)
-from sedmag.planners.static import (
-    CirclesPlanner,
-    DoubleScanPlanner,
-    HilbertPlanner,
-    LmatPlanner,
-    ScanPlanner,
-    ZcurvePlanner,
 )
 from sedmag.protocol import Planner
 
@@ -38,13 +31,13 @@ PLANNERS: Mapping[str, Callable[..., Planner]] = MappingProxyType({
     "ssedmag": SsedmagPlanner,
     "ssedmag-reduced": SsedmagReducedPlanner,
     "ssedmag-reduced-balanced": SsedmagReducedBalancedPlanner,
-    "zcurve": ZcurvePlanner,
+    "zcurve": static.ZcurvePlanner,
     "dreams": DreamsPlanner,
-    "scan": ScanPlanner,
-    "double-scan": DoubleScanPlanner,
-    "hilbert": HilbertPlanner,
-    "circles": CirclesPlanner,
-    "lmat": LmatPlanner,
+    "scan": static.ScanPlanner,
+    "double-scan": static.DoubleScanPlanner,
+    "hilbert": static.HilbertPlanner,
+    "circles": static.CirclesPlanner,
+    "lmat": static.LmatPlanner,
 })
 
 
