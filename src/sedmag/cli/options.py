@@ -22,7 +22,7 @@ from typing import Any, TypeVar
 import click
 from click.core import ParameterSource
 
-from sedmag.core.config import LAYOUTS, MAX_COORDINATE_M, Scenario
+from sedmag.core.config import LAYOUTS, MAX_COORDINATE_M, RADIO_PRESETS, Scenario
 from sedmag.core.errors import OutputError
 from sedmag.io.commit import Output, check_outputs, recover_stale
 from sedmag.planners import get_planner
@@ -97,8 +97,21 @@ _SCENARIO: dict[str, _Option] = {o.dest: o for o in (
     _Option(("--sigma",), "sigma_db", "Shadowing standard deviation, dB.", type=float,
             default=math.sqrt(3), show_default="sqrt(3)", axis=True,
             grid_help="Shadowing standard deviation, dB (repeatable; default sqrt(3))."),
-    _Option(("--altitude",), "altitude_m", "Drone altitude, m.", type=float, default=1.0,
-            show_default=True),
+    _Option(("--altitude",), "altitude_m", "Drone altitude above the sensors, m; must be "
+            "below the sensor range (the paper's radio: 12.59 m; see --radio-preset).",
+            type=float, default=1.0, show_default=True),
+    _Option(("--radio-preset",), "radio_preset", "Radio settings by name: 'paper' (-25 dBm, "
+            "12.59 m range) or 'cc2420-0dbm' (0 dBm, 72.1 m); the options below override it.",
+            type=click.Choice(list(RADIO_PRESETS)), default="paper", show_default=True),
+    _Option(("--tx-power",), "tx_power_dbm", "Transmit power of the sensors (and the "
+            "drone's default), dBm (default: the preset's; paper -25).", type=float,
+            metavar="DBM"),
+    _Option(("--sensitivity",), "sensitivity_dbm", "Receiver sensitivity, dBm (default: the "
+            "preset's; paper -90).", type=float, metavar="DBM"),
+    _Option(("--path-loss-exponent",), "exponent", "Path-loss exponent beyond the reference "
+            "distance (default: the preset's; paper 3.3).", type=float, metavar="N"),
+    _Option(("--speed",), "speed_mps", "Drone cruise speed, m/s.", type=float, default=2.0,
+            show_default=True, metavar="M_S"),
     _Option(("--reception",), "reception", "Who hears a beacon: 'measured' RSS >= "
             "sensitivity, or the ideal 'disk'.", type=click.Choice(["measured", "disk"]),
             default="measured", show_default=True),

@@ -17,6 +17,8 @@ from typing import Any
 
 import click
 
+from sedmag.cli.config_file import config_options
+from sedmag.cli.config_file import print_config as render_config
 from sedmag.cli.faults import fault_fields, fault_options
 from sedmag.cli.options import (
     FIGURE_SUFFIXES,
@@ -33,10 +35,10 @@ from sedmag.core.config import (
     MAX_COORDINATE_M,
     DroneConfig,
     LocalizationConfig,
-    RadioConfig,
     RotaryWing,
     Scenario,
 )
+from sedmag.core.config import radio_preset as radio_preset_config
 from sedmag.field.shipped import SHIPPED_DEPLOYMENTS, resolve_deployment
 from sedmag.io.commit import Output, write_outputs
 from sedmag.planners import get_planner
@@ -151,7 +153,8 @@ def _real_world_setup(rw: dict[str, Any], deployment: str | None, region: _Verti
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
               help="The one seed of every random draw (an integer >= 0).")
 @scenario_options("deployment", "layout", "region_size", "region_text", "sigma_db",
-                  "altitude_m", "reception", "min_beacons", "planner_options")
+                  "altitude_m", "radio_preset", "tx_power_dbm", "sensitivity_dbm",
+                  "exponent", "speed_mps", "reception", "min_beacons", "planner_options")
 @fault_options
 @click.option("--json", "json_path", type=click.Path(), default=None,
               help="Write the metrics JSON here.")
@@ -161,15 +164,24 @@ def _real_world_setup(rw: dict[str, Any], deployment: str | None, region: _Verti
               help="Write a PNG plot of the mission here.")
 @execution_options("quiet")
 @_real_world_options
+@config_options
 def run(planner_name: str, sensors: int, density: float | None, drones: int, seed: int,
         deployment: str | None, layout: str, region_size: float | None,
         region_text: str | None, sigma_db: float,
-        altitude_m: float, reception: str, min_beacons: int,
+        altitude_m: float, radio_preset: str, tx_power_dbm: float | None,
+        sensitivity_dbm: float | None, exponent: float | None, speed_mps: float,
+        reception: str, min_beacons: int,
         planner_options: tuple[str, ...],
         json_path: str | None, trace_path: str | None, plot_path: str | None,
         quiet: bool, beacon_loss: float, dead_sensors: float, drone_failure: str | None,
-        battery_j: float | None, **real_world: Any) -> None:
+        battery_j: float | None, config_path: str | None, print_config: bool,
+        **real_world: Any) -> None:
     """Run one mission and report its metrics."""
+    if print_config:
+        ctx = click.get_current_context()
+        unused = ("sensors", "density", "layout") if deployment is not None else ()
+        click.echo(render_config(ctx, ctx.params, without=unused), nl=False)
+        return
     from sedmag.world.mission import run_mission  # loads the compiled kernels: on first use
 
     if deployment is not None:
@@ -203,13 +215,17 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         ("--plot", plot_path, lambda: _render_plot(result()), FIGURE_SUFFIXES),
     ) if path is not None]
     outputs += _real_world_outputs(real_world, origin, drones, result)
-    prepare_outputs(outputs, {"--deployment": deployment})
+    prepare_outputs(outputs, {"--deployment": deployment, "--config": config_path})
     planner = get_planner(planner_name, **parse_options(planner_options))
     scenario = Scenario(
         sensors=sensors, density_per_m2=density, region=region, layout=layout,
         deployment_file=deployment,
-        drones=drones, radio=RadioConfig(sigma_db=sigma_db, reception=reception),
-        drone=DroneConfig(altitude_m=altitude_m, energy_model=real_world["energy_model"],
+        drones=drones,
+        radio=radio_preset_config(radio_preset, tx_power_dbm=tx_power_dbm,
+                                  sensitivity_dbm=sensitivity_dbm, exponent=exponent,
+                                  sigma_db=sigma_db, reception=reception),
+        drone=DroneConfig(altitude_m=altitude_m, speed_mps=speed_mps,
+                          energy_model=real_world["energy_model"],
                           beacon_hover_s=real_world["beacon_hover_s"],
                           rotary_wing=RotaryWing(accel_mps2=real_world["accel_mps2"])),
         localization=LocalizationConfig(min_beacons=min_beacons), origin=origin,

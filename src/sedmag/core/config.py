@@ -23,7 +23,7 @@ from sedmag.core.validation import Interval, Limit, OneOf, check_fields
 __all__ = ["RadioConfig", "DroneConfig", "RotaryWing", "ENERGY_MODELS", "LocalizationConfig",
            "Scenario", "DEFAULT_REGION", "MAX_SENSORS", "MAX_LINKS", "MAX_DRONE_SENSORS",
            "MAX_COORDINATE_M", "MAX_SIGMA_DB", "LAYOUTS", "polygon_area", "expected_links",
-           "check_drone_sensors"]
+           "check_drone_sensors", "RADIO_PRESETS", "radio_preset"]
 
 #: The paper's monitoring area: 100 m x 100 m, as polygon vertices (m).
 DEFAULT_REGION: tuple[tuple[float, float], ...] = ((0.0, 0.0), (100.0, 0.0), (100.0, 100.0),
@@ -195,9 +195,30 @@ class RadioConfig:
         """Nominal range of a sensor (and of the drone at the same power), m.
 
         The distance at which received power equals the sensitivity:
-        ``8 * 10**(65/33)`` ~ 12.59 m at the paper's values.
+        ``8 * 10**(6.5/33)`` ~ 12.59 m at the paper's values.
         """
         return range_for_power(self.tx_power_dbm, self)
+
+
+#: Named radio settings (``--radio-preset``; docs/real-world.md). ``paper``: the paper's
+#: Table 1 (-25 dBm, -90 dBm sensitivity, IEEE 802.15.4 Annex E path loss), a 12.59 m
+#: range. ``cc2420-0dbm``: a typical 802.15.4 radio (TI CC2420) at its highest output,
+#: 0 dBm, with the datasheet's guaranteed sensitivity (-90 dBm; -95 dBm typical) under the
+#: same path-loss law: a 72.1 m range, so a drone can fly at 20-30 m above the sensors.
+RADIO_PRESETS: dict[str, dict[str, float]] = {
+    "paper": {},
+    "cc2420-0dbm": {"tx_power_dbm": 0.0, "sensitivity_dbm": -90.0},
+}
+
+
+def radio_preset(name: str, **overrides: object) -> RadioConfig:
+    """The :class:`RadioConfig` of preset ``name`` (:data:`RADIO_PRESETS`), with
+    ``overrides`` (fields of :class:`RadioConfig`; ``None`` values are ignored)."""
+    if name not in RADIO_PRESETS:
+        raise ConfigError(f"radio preset {name!r}: unknown; choose one of "
+                          f"{', '.join(RADIO_PRESETS)}")
+    given = {k: v for k, v in overrides.items() if v is not None}
+    return RadioConfig(**{**RADIO_PRESETS[name], **given})  # type: ignore[arg-type]
 
 
 _G = 9.80665  # standard gravity, m/s^2
