@@ -11,13 +11,17 @@ from pyproj import Geod
 
 from sedmag import Scenario, get_planner, run_mission
 from sedmag.cli import main
+from sedmag.core.errors import ConfigError
 from sedmag.field.frame import LocalFrame
 from sedmag.io.flight import (
     CMD_LOITER_TIME,
     CMD_TAKEOFF,
     CMD_WAYPOINT,
+    flight_files,
+    mission_items,
     per_drone_paths,
     qgc_plan_text,
+    split_legs,
     wpl_text,
 )
 from sedmag.io.mission_files import mission_outputs, save_mission
@@ -103,6 +107,19 @@ def mission():
                        get_planner("ssedmag"), seed=3)
 
 
+def _stops(rows):
+    """The trace's points as the compact files write them: (x, y, beacons sent there),
+    a beacon at the point of the item before it counted on that item."""
+    stops = []
+    for k in range(1, len(rows)):
+        r = rows[k]
+        if r.event == "beacon" and stops and tuple(stops[-1][:2]) == (r.x, r.y):
+            stops[-1][2] += 1
+        else:
+            stops.append([r.x, r.y, int(r.event == "beacon")])
+    return stops
+
+
 def test_wpl_loads_in_pymavlink_with_every_point_within_1_cm(mission, tmp_path):
     from pymavlink import mavwp
 
@@ -111,16 +128,36 @@ def test_wpl_loads_in_pymavlink_with_every_point_within_1_cm(mission, tmp_path):
     loader = mavwp.MAVWPLoader()
     assert loader.load(str(path)) == loader.count()
     rows = [r for r in mission.trace if r.drone == 0]
-    assert loader.count() == 1 + 1 + len(rows) - 1  # home, take-off, then one per row
-    lon, lat = FRAME.to_wgs84([r.x for r in rows], [r.y for r in rows])
+    stops = _stops(rows)
+    assert loader.count() == 1 + 1 + len(stops)  # home, take-off, one item per stop
+    assert len(stops) < len(rows) - 1  # beacons cost no items of their own
+    lon, lat = FRAME.to_wgs84([s[0] for s in stops], [s[1] for s in stops])
     home, takeoff = loader.wp(0), loader.wp(1)
     assert (home.command, home.frame) == (CMD_WAYPOINT, 0)
     assert (takeoff.command, takeoff.z) == (CMD_TAKEOFF, 1.0)
-    for k in range(1, len(rows)):
-        item = loader.wp(k + 1)
+    hover = mission.scenario["beacon_hover_s"]
+    for k, (_, _, beacons) in enumerate(stops):
+        item = loader.wp(k + 2)
         _, _, d = GEOD.inv(item.y, item.x, lon[k], lat[k])
         assert d < 0.01
         assert item.frame == 3 and item.z == pytest.approx(1.0)
+        assert item.command == CMD_WAYPOINT
+        assert item.param1 == pytest.approx(beacons * hover)
+    held = sum(round(loader.wp(i).param1 / hover) for i in range(2, loader.count()))
+    assert held == sum(r.event == "beacon" for r in rows)
+
+
+def test_beacon_as_loiter_writes_a_loiter_item_per_beacon(mission, tmp_path):
+    from pymavlink import mavwp
+
+    path = tmp_path / "m.waypoints"
+    path.write_text(wpl_text(mission, FRAME, beacon_as_loiter=True))
+    loader = mavwp.MAVWPLoader()
+    loader.load(str(path))
+    rows = [r for r in mission.trace if r.drone == 0]
+    assert loader.count() == 1 + 1 + len(rows) - 1  # home, take-off, then one per row
+    for k in range(1, len(rows)):
+        item = loader.wp(k + 1)
         if rows[k].event == "beacon":
             assert item.command == CMD_LOITER_TIME
             assert item.param1 == pytest.approx(mission.scenario["beacon_hover_s"])
@@ -128,6 +165,45 @@ def test_wpl_loads_in_pymavlink_with_every_point_within_1_cm(mission, tmp_path):
             assert item.command == CMD_WAYPOINT and item.param1 == 0
     beacons = sum(loader.wp(i).command == CMD_LOITER_TIME for i in range(loader.count()))
     assert beacons == mission.beacon_points
+
+
+def test_a_long_mission_is_split_into_legs_under_the_item_cap(mission):
+    home, items = mission_items(mission, FRAME)
+    cap = 7
+    legs = split_legs(items, cap)
+    assert len(legs) > 2 and all(len(leg) <= cap for leg in legs)
+    assert [it for it in legs[0]] == items[:cap]
+    flat = legs[0] + [it for leg in legs[1:] for it in leg[1:]]
+    assert flat == items  # nothing lost, nothing repeated but the legs' take-offs
+    for before, leg in zip(legs, legs[1:], strict=False):
+        assert leg[0].command == CMD_TAKEOFF
+        assert (leg[0].lat, leg[0].lon, leg[0].alt) == (before[-1].lat, before[-1].lon,
+                                                        before[-1].alt)
+    assert split_legs(items, len(items)) == [items]
+    assert split_legs(items, None) == [items]
+    with pytest.raises(ConfigError, match="at least 2"):
+        split_legs(items, 1)
+    files = flight_files(mission, FRAME, "m.plan", "qgc_plan", max_items=cap)
+    assert [p.name for p, _ in files] == ["m.plan"] + [f"m.leg{k}.plan"
+                                                       for k in range(2, len(legs) + 1)]
+    for (_, text), leg in zip(files, legs, strict=True):
+        plan = json.loads(text)
+        assert len(plan["mission"]["items"]) == len(leg)
+        assert plan["mission"]["plannedHomePosition"][:2] == [round(home.lat, 9),
+                                                              round(home.lon, 9)]
+        assert not list(Draft202012Validator(PLAN_SCHEMA).iter_errors(plan))
+
+
+def test_the_cli_splits_flight_files_per_drone_and_leg(tmp_path, capsys):
+    plan = tmp_path / "m.plan"
+    main(["run", "--planner", "zcurve", "--drones", "2", "--sensors", "80", "--quiet",
+          "--origin", "52.2053,0.1218", "--qgc-plan", str(plan), "--max-items", "20"])
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert "m.drone0.plan" in names and "m.drone1.leg2.plan" in names
+    for name in names:
+        items = json.loads((tmp_path / name).read_text())["mission"]["items"]
+        assert 2 <= len(items) <= 20
+    assert "split into legs" in capsys.readouterr().err
 
 
 def test_wpl_keeps_more_than_pymavlinks_six_decimals(mission, tmp_path):
@@ -153,9 +229,11 @@ def test_qgc_plan_validates_against_the_schema(mission):
     assert not errors, errors[0].message
     items = plan["mission"]["items"]
     rows = [r for r in mission.trace if r.drone == 0]
-    assert len(items) == len(rows)  # take-off, then one item per row after the start
+    assert len(items) == 1 + len(_stops(rows))  # take-off, then one item per stop
     assert [i["doJumpId"] for i in items] == list(range(1, len(items) + 1))
-    assert sum(i["command"] == CMD_LOITER_TIME for i in items) == mission.beacon_points
+    assert {i["command"] for i in items[1:]} == {CMD_WAYPOINT}
+    hover = mission.scenario["beacon_hover_s"]
+    assert sum(round(i["params"][0] / hover) for i in items) == mission.beacon_points
     home = plan["mission"]["plannedHomePosition"]
     _, _, d = GEOD.inv(home[1], home[0], *FRAME.to_wgs84(rows[0].x, rows[0].y))
     assert d < 0.01

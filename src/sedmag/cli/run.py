@@ -24,6 +24,7 @@ from sedmag.cli.options import (
     FIGURE_SUFFIXES,
     check_writable,
     execution_options,
+    note,
     parse_options,
     parse_region,
     prepare_outputs,
@@ -41,6 +42,7 @@ from sedmag.core.config import (
 from sedmag.core.config import radio_preset as radio_preset_config
 from sedmag.field.shipped import SHIPPED_DEPLOYMENTS, resolve_deployment
 from sedmag.io.commit import Output, write_outputs
+from sedmag.io.flight import DEFAULT_MAX_ITEMS
 from sedmag.planners import get_planner
 from sedmag.world.results import MissionResult
 
@@ -54,25 +56,46 @@ _REAL_WORLD_OUTPUTS = {"--estimates-geojson": "estimates_geojson",
                        "--qgc-plan": "qgc_plan", "--kml": "kml", "--html": "html"}
 
 
-def _real_world_outputs(rw: dict[str, Any], origin: tuple[float, float] | None, drones: int,
-                        result: Callable[[], MissionResult]) -> list[Output]:
+def _real_world_outputs(rw: dict[str, Any], origin: tuple[float, float] | None,
+                        result: MissionResult) -> list[Output]:
     """The real-world files asked for (:mod:`sedmag.io.mission_files`), one :class:`Output`
-    per file (WPL and ``.plan`` are per drone), rendered after the mission."""
+    per file (WPL and ``.plan``: per drone and leg), rendered once, after the mission."""
     from sedmag.field.frame import LocalFrame
-    from sedmag.io.flight import per_drone_paths
     from sedmag.io.mission_files import mission_outputs
 
     frame = None if origin is None else LocalFrame(*origin)
+    out = []
+    for option, key in _REAL_WORLD_OUTPUTS.items():
+        if rw[key] is not None:
+            files = mission_outputs(result, frame=frame, max_items=rw["max_items"],
+                                    beacon_as_loiter=rw["beacon_as_loiter"],
+                                    **{key: rw[key]})
+            out += [Output(option, str(name), _constant(content)) for name, content in files]
+            if key in ("wpl", "qgc_plan") and len(files) > result.drones:
+                note(f"{option}: {len(files)} files for {result.drones} drone(s): a "
+                     f"mission over {rw['max_items']} items (--max-items) is split into "
+                     f"legs, NAME.leg2{Path(rw[key]).suffix}, ... (docs/real-world.md)")
+    if len(out) > len({o.path for o in out}):
+        raise click.UsageError("two flight files of this mission would have one name; "
+                               "give the outputs names that differ")
+    return out
 
-    def render(key: str, path: str, k: int) -> Callable[[], str | bytes]:
-        return lambda: mission_outputs(result(), frame=frame, **{key: path})[k][1]
+
+def _constant(content: str | bytes) -> Callable[[], str | bytes]:
+    return lambda: content
+
+
+def _planned_outputs(rw: dict[str, Any], drones: int) -> list[Output]:
+    """The real-world files' names known before the mission (the first leg of each
+    drone's flight files), for the checks before any work; never written as they are."""
+    from sedmag.io.flight import per_drone_paths
 
     out = []
     for option, key in _REAL_WORLD_OUTPUTS.items():
-        if rw[key] is None:
-            continue
-        names = per_drone_paths(rw[key], drones) if key in ("wpl", "qgc_plan") else [rw[key]]
-        out += [Output(option, name, render(key, rw[key], k)) for k, name in enumerate(names)]
+        if rw[key] is not None:
+            names = per_drone_paths(rw[key], drones) if key in ("wpl", "qgc_plan") \
+                else [rw[key]]
+            out += [Output(option, str(name), lambda: b"") for name in names]
     return out
 
 
@@ -100,6 +123,13 @@ def _real_world_options(command: Any) -> Any:
                      help="Write a MAVLink 'QGC WPL 110' waypoint file (one per drone)."),
         click.option("--qgc-plan", type=click.Path(), default=None,
                      help="Write a QGroundControl .plan file (one per drone)."),
+        click.option("--max-items", "max_items", type=click.IntRange(min=2),
+                     default=DEFAULT_MAX_ITEMS, show_default=True,
+                     help="Most mission items per WPL / .plan file; a longer mission is "
+                          "split into legs NAME.leg2.EXT, ... (docs/real-world.md)."),
+        click.option("--beacon-as-loiter", "beacon_as_loiter", is_flag=True,
+                     help="Write each beacon as its own loiter item, not as the hold time "
+                          "of its waypoint (twice the items)."),
         click.option("--kml", type=click.Path(), default=None,
                      help="Write KML for Google Earth."),
         click.option("--html", type=click.Path(), default=None,
@@ -119,14 +149,9 @@ def _real_world_setup(rw: dict[str, Any], deployment: str | None, region: _Verti
     """Check the real-world options before the mission; returns (origin, region)."""
     from sedmag.field.frame import parse_origin, points_centroid
     from sedmag.field.geojson import read_points_geojson, read_region_geojson
-    from sedmag.io.flight import per_drone_paths
 
-    for option, key in _REAL_WORLD_OUTPUTS.items():
-        if rw[key] is not None:
-            names = per_drone_paths(rw[key], drones) if key in ("wpl", "qgc_plan") \
-                else [rw[key]]
-            for name in names:
-                check_writable(str(name), option)
+    for planned in _planned_outputs(rw, drones):
+        check_writable(str(planned.path), planned.option)
     origin = None if rw["origin_text"] is None else parse_origin(rw["origin_text"])
     if rw["region_geojson"] is not None:
         if region_given:
@@ -214,8 +239,9 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         ("--trace", trace_path, lambda: result().trace_csv(), ()),
         ("--plot", plot_path, lambda: _render_plot(result()), FIGURE_SUFFIXES),
     ) if path is not None]
-    outputs += _real_world_outputs(real_world, origin, drones, result)
-    prepare_outputs(outputs, {"--deployment": deployment, "--config": config_path})
+    inputs = {"--deployment": deployment, "--config": config_path}
+    planned = _planned_outputs(real_world, drones)
+    prepare_outputs(outputs + planned, inputs)
     planner = get_planner(planner_name, **parse_options(planner_options))
     scenario = Scenario(
         sensors=sensors, density_per_m2=density, region=region, layout=layout,
@@ -232,7 +258,10 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         **faults)
     with _mission_progress(enabled=not quiet and _stderr_is_terminal()) as progress:
         result_box.append(run_mission(scenario, planner, seed=seed, progress=progress))
-    write_outputs(outputs)  # everything is rendered before any file is written
+    late = _real_world_outputs(real_world, origin, result())
+    known = {o.path for o in outputs + planned}
+    prepare_outputs([o for o in late if o.path not in known], inputs)  # the extra legs
+    write_outputs(outputs + late)  # everything is rendered before any file is written
     if not quiet:
         click.echo(_metrics_table(result()))
 

@@ -14,34 +14,49 @@ Mission items (the same in WPL and ``.plan``)
   ``MAV_FRAME_GLOBAL`` at altitude 0 (the ground elevation is not known to sedmag);
 - ``MAV_CMD_NAV_TAKEOFF`` (22) at the take-off point to the mission altitude;
 - each ``move`` row: ``MAV_CMD_NAV_WAYPOINT`` (16), hold time 0;
-- each ``beacon`` row, a **beacon point**: ``MAV_CMD_NAV_LOITER_TIME`` (19) at the same
-  position with param1 = the hover time at a beacon (``DroneConfig.beacon_hover_s``,
-  default the beacon airtime ``t_b``, 0.64 ms), so a ground station shows where the drone
-  stops and broadcasts. Several beacons at one point (a power ramp) are several items.
+- each **beacon point**: the waypoint where the drone stops, with param1 = the hold
+  time, the hover time at a beacon (``DroneConfig.beacon_hover_s``, default the beacon
+  airtime ``t_b``, 0.64 ms) times the beacons sent there (a power ramp sends several).
+  A ``beacon`` row at the point of the item before it adds its hover time to that
+  waypoint, so a beacon costs no item of its own. With ``beacon_as_loiter`` each beacon
+  is a separate ``MAV_CMD_NAV_LOITER_TIME`` (19) item instead (param1 = one hover time),
+  as in sedmag 0.2: twice the items, for ground stations that show loiters only;
 - every position item uses ``MAV_FRAME_GLOBAL_RELATIVE_ALT`` (3): altitude in metres
   above home, the scenario's ``altitude_m``.
 The mission ends at the last point (add a return or landing item in your ground
 station as the site requires). Coordinates are written with 9 decimals (about 0.1 mm):
-pymavlink's own writer keeps 6, about 0.1 m. With several drones, WPL and ``.plan`` are
-single-vehicle formats: one file per drone, ``NAME.droneK.EXT`` (see
-:func:`per_drone_paths`); KML holds every drone.
+pymavlink's own writer keeps 6, about 0.1 m.
+
+Files
+-----
+WPL and ``.plan`` are single-vehicle formats: one file per drone, ``NAME.droneK.EXT``
+(:func:`per_drone_paths`), each with its own home (the drone's take-off point); KML
+holds every drone. Autopilots store a few hundred to about 2,000 items, so a mission of
+more than ``max_items`` items (:data:`DEFAULT_MAX_ITEMS`) is split into **legs**
+(:func:`split_legs`): the first leg keeps the file's name, the next are ``NAME.leg2.EXT``,
+``NAME.leg3.EXT``, ... (:func:`leg_paths`), each at most ``max_items`` items and each
+after the first starting with a take-off item at the last point of the leg before it
+(after a battery change the drone climbs again there); home stays the first take-off
+point.
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from sedmag.core.errors import ConfigError
 from sedmag.field.frame import LocalFrame
 from sedmag.io.geo import drone_paths
 from sedmag.world.results import MissionResult
 
-__all__ = ["MissionItem", "mission_items", "wpl_text", "qgc_plan_text", "kml_text",
-           "per_drone_paths", "CMD_WAYPOINT", "CMD_LOITER_TIME", "CMD_TAKEOFF"]
+__all__ = ["MissionItem", "mission_items", "split_legs", "leg_paths", "flight_files",
+           "wpl_text", "qgc_plan_text", "kml_text", "per_drone_paths", "DEFAULT_MAX_ITEMS",
+           "CMD_WAYPOINT", "CMD_LOITER_TIME", "CMD_TAKEOFF"]
 
 CMD_WAYPOINT = 16  # MAV_CMD_NAV_WAYPOINT
 CMD_LOITER_TIME = 19  # MAV_CMD_NAV_LOITER_TIME
@@ -50,6 +65,10 @@ FRAME_GLOBAL = 0  # MAV_FRAME_GLOBAL (altitude above mean sea level)
 FRAME_RELATIVE_ALT = 3  # MAV_FRAME_GLOBAL_RELATIVE_ALT (altitude above home)
 MAV_AUTOPILOT_GENERIC = 0
 MAV_TYPE_QUADROTOR = 2
+
+#: The most mission items per flight file (home not counted): many autopilots store a
+#: few hundred to about 2,000 (``--max-items``).
+DEFAULT_MAX_ITEMS = 2000
 
 
 @dataclass(frozen=True)
@@ -82,12 +101,14 @@ def _hover_s(result: MissionResult, hold_s: float | None) -> float:
 
 
 def mission_items(result: MissionResult, frame: LocalFrame, drone: int = 0, *,
-                  hold_s: float | None = None) -> tuple[MissionItem, list[MissionItem]]:
-    """(home, items) of one drone's mission (see module notes).
+                  hold_s: float | None = None, beacon_as_loiter: bool = False
+                  ) -> tuple[MissionItem, list[MissionItem]]:
+    """(home, items) of one drone's whole mission (see module notes).
 
     Parameters
     ----------
-    hold_s : loiter time at beacon points, s (default: the scenario's hover time).
+    hold_s : hover time per beacon, s (default: the scenario's hover time).
+    beacon_as_loiter : each beacon a separate loiter item, not a waypoint's hold time.
     """
     rows = drone_paths(result)[drone]  # row 0 is the take-off point (a move)
     altitude = float(result.scenario.get("altitude_m", 0.0))
@@ -101,21 +122,51 @@ def mission_items(result: MissionResult, frame: LocalFrame, drone: int = 0, *,
                          float(xy[0, 1]))]
     for k in range(1, len(rows)):
         beacon = rows[k][2] == "beacon"
-        items.append(MissionItem(CMD_LOITER_TIME if beacon else CMD_WAYPOINT,
-                                 FRAME_RELATIVE_ALT, (hold if beacon else 0.0, 0.0, 0.0, 0.0),
+        last = items[-1]
+        if beacon and not beacon_as_loiter and last.command == CMD_WAYPOINT \
+                and (last.x, last.y) == (float(xy[k, 0]), float(xy[k, 1])):
+            items[-1] = replace(last, params=(last.params[0] + hold, 0.0, 0.0, 0.0))
+            continue
+        command = CMD_LOITER_TIME if beacon and beacon_as_loiter else CMD_WAYPOINT
+        items.append(MissionItem(command, FRAME_RELATIVE_ALT,
+                                 (hold if beacon else 0.0, 0.0, 0.0, 0.0),
                                  float(lat[k]), float(lon[k]), altitude, float(xy[k, 0]),
                                  float(xy[k, 1])))
     return home, items
 
 
-def _g(v: float) -> str:
-    return f"{v:.9f}".rstrip("0").rstrip(".") if v != int(v) else str(int(v))
+def split_legs(items: list[MissionItem], max_items: int | None) -> list[list[MissionItem]]:
+    """``items`` as legs of at most ``max_items`` items each (``None``: one leg); every
+    leg after the first starts with a take-off item at the last point of the one before.
+
+    Raises
+    ------
+    ConfigError
+        If ``max_items`` is below 2 (a later leg needs its take-off and one item).
+    """
+    if max_items is None or len(items) <= max_items:
+        return [items]
+    if max_items < 2:
+        raise ConfigError(f"max_items={max_items}: a leg needs at least 2 items (its "
+                          f"take-off and a waypoint)")
+    legs = [items[:max_items]]
+    rest = items[max_items:]
+    while rest:
+        end = legs[-1][-1]
+        start = MissionItem(CMD_TAKEOFF, FRAME_RELATIVE_ALT, (0.0, 0.0, 0.0, 0.0), end.lat,
+                            end.lon, end.alt, end.x, end.y)
+        legs.append([start, *rest[:max_items - 1]])
+        rest = rest[max_items - 1:]
+    return legs
 
 
-def wpl_text(result: MissionResult, frame: LocalFrame, drone: int = 0, *,
-             hold_s: float | None = None) -> str:
-    """One drone's mission as a ``QGC WPL 110`` file (tab-separated; 9 decimals)."""
-    home, items = mission_items(result, frame, drone, hold_s=hold_s)
+def leg_paths(path: str | Path, legs: int) -> list[Path]:
+    """File names of ``legs`` legs: ``path`` itself, then ``stem.legK.suffix``, K = 2 ..."""
+    p = Path(path)
+    return [p] + [p.with_name(f"{p.stem}.leg{k}{p.suffix}") for k in range(2, legs + 1)]
+
+
+def _wpl(home: MissionItem, items: list[MissionItem]) -> str:
     lines = ["QGC WPL 110"]
     for seq, it in enumerate([home, *items]):
         fields = [str(seq), "1" if seq == 0 else "0", str(it.frame), str(it.command),
@@ -125,12 +176,48 @@ def wpl_text(result: MissionResult, frame: LocalFrame, drone: int = 0, *,
     return "\n".join(lines) + "\n"
 
 
+def flight_files(result: MissionResult, frame: LocalFrame, path: str | Path, kind: str, *,
+                 max_items: int | None = DEFAULT_MAX_ITEMS, beacon_as_loiter: bool = False
+                 ) -> list[tuple[Path, str]]:
+    """Every file of a ``kind`` (``"wpl"`` or ``"qgc_plan"``) output named ``path``: one
+    per drone (:func:`per_drone_paths`), each split into legs of at most ``max_items``
+    items (:func:`leg_paths`); ``(path, text)`` pairs in drone, then leg order."""
+    if kind not in ("wpl", "qgc_plan"):
+        raise ConfigError(f"flight file kind {kind!r}: 'wpl' or 'qgc_plan'")
+    out: list[tuple[Path, str]] = []
+    for drone, name in enumerate(per_drone_paths(path, result.drones)):
+        home, items = mission_items(result, frame, drone, beacon_as_loiter=beacon_as_loiter)
+        legs = split_legs(items, max_items)
+        for leg, leg_name in zip(legs, leg_paths(name, len(legs)), strict=True):
+            text = _wpl(home, leg) if kind == "wpl" else _plan(result, frame, home, leg)
+            out.append((leg_name, text))
+    return out
+
+
+def _g(v: float) -> str:
+    return f"{v:.9f}".rstrip("0").rstrip(".") if v != int(v) else str(int(v))
+
+
+def wpl_text(result: MissionResult, frame: LocalFrame, drone: int = 0, *,
+             hold_s: float | None = None, beacon_as_loiter: bool = False) -> str:
+    """One drone's whole mission as a ``QGC WPL 110`` file (tab-separated; 9 decimals)."""
+    return _wpl(*mission_items(result, frame, drone, hold_s=hold_s,
+                               beacon_as_loiter=beacon_as_loiter))
+
+
 def qgc_plan_text(result: MissionResult, frame: LocalFrame, drone: int = 0, *,
-                  hold_s: float | None = None, speed_mps: float | None = None) -> str:
-    """One drone's mission as a QGroundControl ``.plan`` file (JSON, plan version 1,
+                  hold_s: float | None = None, speed_mps: float | None = None,
+                  beacon_as_loiter: bool = False) -> str:
+    """One drone's whole mission as a QGroundControl ``.plan`` file (JSON, plan version 1,
     mission version 2): the items, the region as an inclusion geofence polygon, the home
     position, no rally points."""
-    home, items = mission_items(result, frame, drone, hold_s=hold_s)
+    home, items = mission_items(result, frame, drone, hold_s=hold_s,
+                                beacon_as_loiter=beacon_as_loiter)
+    return _plan(result, frame, home, items, speed_mps=speed_mps)
+
+
+def _plan(result: MissionResult, frame: LocalFrame, home: MissionItem,
+          items: list[MissionItem], *, speed_mps: float | None = None) -> str:
     speed = speed_mps if speed_mps is not None else float(result.scenario.get("speed_mps", 2.0))
     region = np.array(result.region)
     rlon, rlat = frame.to_wgs84(region[:, 0], region[:, 1])

@@ -18,6 +18,7 @@ from pathlib import Path
 from sedmag.core.errors import ConfigError
 from sedmag.field.frame import LocalFrame
 from sedmag.io.commit import commit_files
+from sedmag.io.flight import DEFAULT_MAX_ITEMS
 from sedmag.world.results import MissionResult
 
 __all__ = ["GEO_OUTPUTS", "mission_outputs", "save_mission"]
@@ -33,7 +34,8 @@ def mission_outputs(result: MissionResult, *, frame: LocalFrame | None = None,
                     estimates_geojson: str | Path | None = None,
                     path_geojson: str | Path | None = None, wpl: str | Path | None = None,
                     qgc_plan: str | Path | None = None, kml: str | Path | None = None,
-                    html: str | Path | None = None) -> list[Output]:
+                    html: str | Path | None = None, max_items: int | None = DEFAULT_MAX_ITEMS,
+                    beacon_as_loiter: bool = False) -> list[Output]:
     """Render the requested files of ``result`` (nothing is written).
 
     Parameters
@@ -42,8 +44,10 @@ def mission_outputs(result: MissionResult, *, frame: LocalFrame | None = None,
         (GeoJSON, WPL, ``.plan``, KML), optional for ``html`` (adds lat/lon to hover text).
     json, trace : the metrics JSON and trace CSV.
     estimates_geojson, path_geojson : :mod:`sedmag.io.geo`.
-    wpl, qgc_plan, kml : :mod:`sedmag.io.flight` (WPL and ``.plan``: one file per drone,
-        :func:`~sedmag.io.flight.per_drone_paths`).
+    wpl, qgc_plan, kml : :mod:`sedmag.io.flight` (WPL and ``.plan``: one file per drone
+        and leg, :func:`~sedmag.io.flight.flight_files`).
+    max_items, beacon_as_loiter : the WPL and ``.plan`` items per file (``None``: no
+        limit) and the beacon items (:mod:`sedmag.io.flight`).
     html : the interactive viewer, :mod:`sedmag.io.viewer`.
 
     Raises
@@ -69,10 +73,10 @@ def mission_outputs(result: MissionResult, *, frame: LocalFrame | None = None,
             out.append((estimates_geojson, geo.estimates_geojson(result, frame)))
         if path_geojson is not None:
             out.append((path_geojson, geo.path_geojson(result, frame)))
-        for target, render in ((wpl, flight.wpl_text), (qgc_plan, flight.qgc_plan_text)):
+        for target, kind in ((wpl, "wpl"), (qgc_plan, "qgc_plan")):
             if target is not None:
-                for drone, p in enumerate(flight.per_drone_paths(target, result.drones)):
-                    out.append((p, render(result, frame, drone)))
+                out += flight.flight_files(result, frame, target, kind, max_items=max_items,
+                                           beacon_as_loiter=beacon_as_loiter)
         if kml is not None:
             out.append((kml, flight.kml_text(result, frame)))
     if html is not None:
