@@ -7,7 +7,7 @@ too, except under ``if TYPE_CHECKING:``), as ``ast`` sees them:
 - a module imports only modules of its own layer folder or of a layer below it;
 - the two layers on one row do not import each other: ``world`` and ``planners`` (the
   information boundary: planners never reach the truth, the world never runs a planner's
-  code but through the protocol), ``planning`` and ``field``, ``checks`` and ``io``;
+  code but through the protocol), ``planning`` and ``field``, ``checks``, ``io`` and ``env``;
 - nothing inside the layers imports the facade (``sedmag/__init__.py``, the entry point,
   the documented re-exports ``sedmag.errors`` and ``sedmag.bounds``, the 0.2 import
   paths of ``sedmag._compat``);
@@ -35,7 +35,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("planning", "field"),
     ("protocol",),
     ("world", "planners"),
-    ("checks", "io"),
+    ("checks", "io", "env"),
     ("study",),
     ("cli",),
 )
