@@ -258,6 +258,14 @@ class Episode:
         return StepOutcome(heard, self.view.localized_count - known0, self.energy_j(i) - e0,
                            drone.ended == "battery")
 
+    def retire(self, i: int) -> float:
+        """Drone ``i``'s mission ends before the episode's (its energy budget is spent):
+        with a battery it flies home. Returns the energy of that flight, J."""
+        e0 = self.energy_j(i)
+        if self.drones[i].ended is None:
+            self._end(i, "done")
+        return self.energy_j(i) - e0
+
     def _end(self, i: int, reason: str) -> None:
         drone = self.drones[i]
         drone.ended, drone.ended_at_s = reason, drone.clock_s
@@ -273,12 +281,7 @@ class Episode:
         """End the episode: the drones still flying end their missions (with a battery,
         they fly home: the energy of each, J, is returned), and the end-of-episode
         penalty is computed on the truth side. Returns ``(penalty, energies)``."""
-        energies = []
-        for i, d in enumerate(self.drones):
-            e0 = self.energy_j(i)
-            if d.ended is None:
-                self._end(i, "done")
-            energies.append(self.energy_j(i) - e0)
+        energies = [self.retire(i) for i in range(len(self.drones))]
         self.finished = True
         world = self._world
         loc = world.localized
