@@ -297,3 +297,20 @@ def test_without_the_rl_extra_the_import_error_says_what_to_install(monkeypatch)
     monkeypatch.delitem(vars(sedmag.env), "SedmagEnv", raising=False)
     with pytest.raises(ImportError, match=r"needs gymnasium .*pip install 'sedmag\[rl\]'"):
         importlib.import_module("sedmag.env").SedmagEnv  # noqa: B018
+
+
+def test_the_docs_examples_run(capsys):
+    """docs/rl.md's Python blocks run as written, except the one marked not run (it
+    needs stable-baselines3, not a dependency)."""
+    import re
+
+    text = (ROOT / "docs" / "rl.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    run = [b for b in blocks if not b.startswith("# not run")]
+    assert len(run) == 1 and len(blocks) == 2
+    for block in run:
+        exec(compile(block, "rl.md", "exec"), {})
+    assert "steps, return" in capsys.readouterr().out
+    loop = next(b for b in blocks if b.startswith("# not run"))
+    compile(loop, "rl.md", "exec")  # at least it parses
+    assert len(loop.strip().splitlines()) <= 25
