@@ -11,6 +11,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 pytest.importorskip("gymnasium")
 
@@ -314,3 +317,25 @@ def test_the_docs_examples_run(capsys):
     loop = next(b for b in blocks if b.startswith("# not run"))
     compile(loop, "rl.md", "exec")  # at least it parses
     assert len(loop.strip().splitlines()) <= 25
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.floats(-3, 3), min_size=3, max_size=3),
+       st.sampled_from(["target", "displacement"]))
+def test_every_action_flies_inside_the_region_within_the_drones_range(action, move):
+    """Any action (beyond [-1, 1] too) on a triangular region: the point is in the
+    region, the range between the sensor range's and the drone's maximum."""
+    field = _TRIANGLE[move]
+    point, range_m = field.decode(np.array(action), (40.0, 20.0))
+    assert field.region.buffer(1e-9).covers(shapely.Point(point))
+    assert field.base_range_m - 1e-9 <= range_m <= field.max_range_m + 1e-9
+
+
+def _triangle_fields():
+    from sedmag.env.episode import EnvOptions, Field
+
+    scenario = Scenario(sensors=40, region=((0, 0), (100, 0), (50, 80)))
+    return {m: Field(scenario, None, EnvOptions(move=m)) for m in ("target", "displacement")}
+
+
+_TRIANGLE = _triangle_fields()
