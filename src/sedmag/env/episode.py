@@ -45,7 +45,7 @@ from sedmag.protocol import (
 )
 from sedmag.world.faults import draw_faults, faults_enabled
 from sedmag.world.flight import DroneState, affordable, energy_spent_j, execute, fly_home
-from sedmag.world.mission import _briefs as mission_briefs  # the mission loop's own briefs
+from sedmag.world.mission import mission_briefs  # the mission loop's own briefs
 from sedmag.world.results import MissionResult, TraceRow
 from sedmag.world.score import mission_result
 from sedmag.world.truth import World

@@ -53,7 +53,7 @@ from sedmag.world.truth import World
 
 __all__ = ["run_mission"]
 
-def _briefs(scenario: Scenario, region: shapely.Polygon) -> list[MissionBrief]:
+def mission_briefs(scenario: Scenario, region: shapely.Polygon) -> list[MissionBrief]:
     sectors = equal_area_sectors(region, scenario.drones) if scenario.drones > 1 else [region]
     out = []
     for i, sector in enumerate(sectors):
@@ -106,7 +106,7 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
     faults = draw_faults(scenario, deployment.size, fault_seq) \
         if faults_enabled(scenario) else None
     world = World(deployment, scenario, np.random.default_rng(radio_seq), faults)
-    briefs = _briefs(scenario, deployment.region)
+    briefs = mission_briefs(scenario, deployment.region)
     planner_rngs = [np.random.default_rng(s) for s in planner_seq.spawn(len(briefs))]
     drones = [DroneState(b.start) for b in briefs]
     trace: list[TraceRow] = [TraceRow(i, 0, *b.start, "move", None) for i, b in enumerate(briefs)]
