@@ -220,11 +220,12 @@ def test_region_may_be_a_numpy_array():
 
 
 def test_oversized_deployment_file_is_refused_unread(tmp_path, monkeypatch):
+    import sedmag.core.inputs
     import sedmag.field.files as files
 
     f = tmp_path / "d.txt"
     f.write_text("1 0 0\n2 1 1\n")
-    monkeypatch.setattr(files, "MAX_FILE_BYTES", 10)
+    monkeypatch.setattr(sedmag.core.inputs, "MAX_INPUT_BYTES", 10)
     with pytest.raises(DeploymentError, match="at most 10"):
         files.load_deployment(f, 12.59)
 

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -24,11 +23,12 @@ from click.core import ParameterSource
 
 from sedmag.core.config import LAYOUTS, MAX_COORDINATE_M, Scenario
 from sedmag.core.errors import OutputError
-from sedmag.io.commit import Output, check_outputs, recover_stale
+from sedmag.io.commit import Output, check_outputs, output_directories, recover_stale
 from sedmag.planners import get_planner
 
 __all__ = ["FIGURE_SUFFIXES", "Note", "note", "scenario_options", "execution_options",
-           "check_writable", "prepare_outputs", "parse_region", "parse_options", "given",
+           "check_writable", "check_input_file", "prepare_outputs", "parse_region",
+           "parse_options", "given",
            "refuse_conflicts", "check_sweep_options"]
 
 #: Name endings accepted for figures (matplotlib renders the format from the name).
@@ -144,13 +144,27 @@ def check_writable(path: str | None, option: str) -> None:
         prepare_outputs([Output(option, path, lambda: b"")], {})
 
 
+def check_input_file(path: str, option: str, hint: str = "") -> None:
+    """Refuse an input file given on the command line that is missing, not a regular file
+    (a FIFO, a directory, a device: found without opening it, so nothing blocks) or over
+    the input cap (:func:`sedmag.core.inputs.check_input`); a usage error, exit status 2.
+    ``hint`` is added to a "no such file" message."""
+    from sedmag.core.inputs import InputError, check_input
+
+    try:
+        check_input(path, option)
+    except InputError as exc:
+        extra = hint if hint and str(exc).endswith("no such file") else ""
+        raise click.UsageError(f"{exc}{extra}") from None
+
+
 def prepare_outputs(outputs: list[Output], inputs: dict[str, str | None]) -> None:
     """Check a command's outputs before any work; finish or undo interrupted writes."""
     try:
         check_outputs(outputs, inputs=inputs)
     except OutputError as exc:  # a command-line mistake: exit status 2
         raise click.UsageError(str(exc)) from None
-    for text in recover_stale({os.path.dirname(os.path.abspath(o.path)) for o in outputs}):
+    for text in recover_stale(output_directories(o.path for o in outputs)):
         note(text)
 
 

@@ -5,15 +5,19 @@ of ``reproduce`` and ``sweep``).
 
 from __future__ import annotations
 
+import os
 import shlex
 import sys
 from pathlib import Path
-from typing import NoReturn
+from typing import TYPE_CHECKING, NoReturn
 
 import click
 
 from sedmag.cli.options import execution_options
 from sedmag.study.executors import Interrupted
+
+if TYPE_CHECKING:
+    from sedmag.study.spec import Study
 
 __all__ = ["reproduce", "interrupted"]
 
@@ -22,6 +26,29 @@ def interrupted(exc: Interrupted, *, resumable: bool = True) -> NoReturn:
     message = str(exc) if resumable else "aborted"  # a temporary store: nothing to resume
     click.echo(f"sedmag: {message}", err=True)
     sys.exit(130)
+
+
+def _refuse_overwritten_inputs(study: Study, study_name: str, out: Path) -> None:
+    """An input of the study (its file, its deployments) may not be one of the files the
+    command writes (``report.md``, the figures) nor lie in its store."""
+    from sedmag.core.inputs import same_file
+    from sedmag.study.files import study_path
+
+    source = study_path(study_name)
+    inputs = [("the study file", str(source))] + [
+        ("a deployment of the study", p) for p in study.deployment_paths()]
+    outputs = [out / "report.md"] + [out / "figures" / name for f in study.figures
+                                     for name in (f.file, Path(f.file).with_suffix(".png"))]
+    store = os.path.realpath(out / "store")
+    for what, path in inputs:
+        real = os.path.realpath(path)
+        if real == store or real.startswith(store + os.sep):
+            raise click.UsageError(f"{path} is {what} and lies in the store {out / 'store'}, "
+                                   f"which the command writes; move it or give another --out")
+        for target in outputs:
+            if same_file(path, target):
+                raise click.UsageError(f"{path} is {what} and --out {out} would write "
+                                       f"{target} over it; give another --out")
 
 
 @click.command()
@@ -57,6 +84,7 @@ def reproduce(study_name: str | None, list_: bool, out_dir: str | None, workers:
         raise click.UsageError(f"--workers {workers}: must be >= 1")
     study = load_study(study_name)
     out = Path(out_dir or study.name)
+    _refuse_overwritten_inputs(study, study_name, out)
     command = "sedmag reproduce " + shlex.join([study_name, "--out", str(out)]
                                                + (["--scheduler", scheduler] if scheduler
                                                   else []))

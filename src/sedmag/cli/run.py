@@ -12,7 +12,6 @@ import math
 import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from pathlib import Path
 from typing import Any
 
 import click
@@ -20,6 +19,7 @@ import click
 from sedmag.cli.faults import fault_fields, fault_options
 from sedmag.cli.options import (
     FIGURE_SUFFIXES,
+    check_input_file,
     check_writable,
     execution_options,
     parse_options,
@@ -130,8 +130,7 @@ def _real_world_setup(rw: dict[str, Any], deployment: str | None, region: _Verti
         if region_given:
             raise click.UsageError("give --region-geojson or --region / --region-size, "
                                    "not both")
-        if not Path(rw["region_geojson"]).is_file():
-            raise click.UsageError(f"--region-geojson {rw['region_geojson']}: no such file")
+        check_input_file(rw["region_geojson"], "--region-geojson")
         georegion = read_region_geojson(rw["region_geojson"], origin=origin)
         origin, region = georegion.frame.origin, georegion.vertices
     if deployment is not None and deployment.lower().endswith((".geojson", ".json")) \
@@ -173,12 +172,8 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
     from sedmag.world.mission import run_mission  # loads the compiled kernels: on first use
 
     if deployment is not None:
-        found = Path(resolve_deployment(deployment))
-        if not found.is_file():
-            raise click.UsageError(f"--deployment {deployment}: " + (
-                "not a regular file" if found.exists() else
-                f"no such file or shipped deployment (shipped: "
-                f"{', '.join(SHIPPED_DEPLOYMENTS)})"))
+        check_input_file(resolve_deployment(deployment), "--deployment",
+                         f" or shipped deployment (shipped: {', '.join(SHIPPED_DEPLOYMENTS)})")
     refuse_conflicts(deployment, density)
     faults = fault_fields(beacon_loss, dead_sensors, drone_failure, battery_j, drones)
     region = None if region_text is None else parse_region(region_text)
@@ -203,7 +198,9 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         ("--plot", plot_path, lambda: _render_plot(result()), FIGURE_SUFFIXES),
     ) if path is not None]
     outputs += _real_world_outputs(real_world, origin, drones, result)
-    prepare_outputs(outputs, {"--deployment": deployment})
+    prepare_outputs(outputs, {"--deployment": None if deployment is None
+                              else resolve_deployment(deployment),
+                              "--region-geojson": real_world["region_geojson"]})
     planner = get_planner(planner_name, **parse_options(planner_options))
     scenario = Scenario(
         sensors=sensors, density_per_m2=density, region=region, layout=layout,

@@ -16,6 +16,7 @@ import click
 from sedmag.cli.faults import fault_options, fault_scenario_keys
 from sedmag.cli.options import (
     FIGURE_SUFFIXES,
+    check_input_file,
     check_sweep_options,
     execution_options,
     parse_options,
@@ -160,8 +161,8 @@ def sweep(planners_: tuple[str, ...], planner_options: tuple[str, ...],
                                   seeds, first_seed, workers, points=points)
     if sensors and density:
         raise click.UsageError("give --sensors or --density, not both")
-    if deployment is not None and not Path(deployment).is_file():
-        raise click.UsageError(f"--deployment {deployment}: no such file")
+    if deployment is not None:
+        check_input_file(deployment, "--deployment")
     scenario: dict[str, Any] = {"layout": layout, "altitude": altitude_m,
                                 "reception": reception}
     scenario.update(fault_scenario_keys(beacon_loss, dead_sensors, drone_failure, battery_j,

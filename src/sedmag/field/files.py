@@ -13,12 +13,14 @@ import shapely
 
 from sedmag.core.config import MAX_COORDINATE_M, MAX_SENSORS
 from sedmag.core.errors import DeploymentError
+from sedmag.core.inputs import MAX_INPUT_BYTES, read_input
 from sedmag.field.deployment import Deployment, checked_deployment
 
 __all__ = ["load_deployment", "MAX_FILE_BYTES"]
 
-#: The largest deployment file read, bytes (64 MiB).
-MAX_FILE_BYTES = 64 * 2**20
+#: The largest deployment file read, bytes (64 MiB): the one input cap of
+#: :mod:`sedmag.core.inputs`.
+MAX_FILE_BYTES = MAX_INPUT_BYTES
 
 
 #: A sensor id: a decimal integer (no underscores, no '+').
@@ -40,17 +42,7 @@ def _is_number(text: str) -> bool:
 def _read_text(path: Path) -> str:
     """The file's text: UTF-8, with or without a byte-order mark; anything else (UTF-16,
     binary) is refused with a message that says what the file seems to be."""
-    try:
-        if not path.is_file():
-            raise DeploymentError(f"cannot read deployment file {path}: " + (
-                "not a regular file" if path.exists() else "no such file"))
-        if path.stat().st_size > MAX_FILE_BYTES:
-            raise DeploymentError(f"deployment file {path}: {path.stat().st_size} bytes; at "
-                                  f"most {MAX_FILE_BYTES} ({MAX_SENSORS} sensors with room "
-                                  f"for comments)")
-        data = path.read_bytes()
-    except OSError as exc:
-        raise DeploymentError(f"cannot read deployment file {path}: {exc.strerror}") from None
+    data = read_input(path, "deployment file", error=DeploymentError)
     if data.startswith((b"\xff\xfe", b"\xfe\xff")):
         raise DeploymentError(f"{path}: UTF-16 text; save it as UTF-8 (plain text)")
     if b"\x00" in data:

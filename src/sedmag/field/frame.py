@@ -4,10 +4,14 @@ The simulator works in a planar frame of metres (x east, y north). A
 :class:`LocalFrame` ties that frame to the Earth: it is the azimuthal-equidistant
 projection (pyproj, ``+proj=aeqd`` on the WGS84 ellipsoid) centred on an origin
 ``(lat, lon)``, which is the local point (0, 0). Distances and bearings from the origin
-are exact; across a field of a few kilometres every other distance is off by a relative
-amount of order ``(d / R)^2`` (``R`` ~ 6371 km), far below a metre. The test suite
-checks that geodesic lengths (``pyproj.Geod``) of a flown path match the planar ones to
-1e-3 relative over a 1 km field.
+are exact; every other distance is off by a relative amount of about ``(d / R)^2 / 6``
+at a distance ``d`` from the origin (``R`` ~ 6371 km). Points farther than
+:data:`MAX_FRAME_DISTANCE_M` (100 km) from the origin are refused (:meth:`LocalFrame.
+to_local_checked`): within it a distance is off by at most 4.2e-5 of itself (0.04 m per
+km; measured with ``pyproj.Geod``, docs/inputs.md), beyond it the error grows fast (at
+11,000 km, longitude 100 degrees about an origin at 0,0, 75 %). The test suite checks
+that geodesic lengths (``pyproj.Geod``) of a flown path match the planar ones to 1e-3
+relative over a 1 km field.
 
 Where the origin comes from
 ---------------------------
@@ -28,7 +32,11 @@ import numpy as np
 
 from sedmag.core.errors import ConfigError
 
-__all__ = ["LocalFrame", "parse_origin", "points_centroid"]
+__all__ = ["LocalFrame", "parse_origin", "points_centroid", "MAX_FRAME_DISTANCE_M"]
+
+#: The farthest a point may lie from the frame's origin, m: within it every distance in
+#: the local frame is off by at most 4.2e-5 of itself (docs/inputs.md).
+MAX_FRAME_DISTANCE_M = 100_000.0
 
 @dataclass(frozen=True)
 class LocalFrame:
@@ -64,6 +72,24 @@ class LocalFrame:
         """Degrees (lon, lat) -> local metres (x, y)."""
         x, y = self._transformer.transform(np.asarray(lon, float), np.asarray(lat, float))
         return np.asarray(x, float), np.asarray(y, float)
+
+    def to_local_checked(self, lon: Any, lat: Any, what: str
+                         ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`to_local`, refusing (``ConfigError`` naming ``what`` and the first such
+        point) a point farther than :data:`MAX_FRAME_DISTANCE_M` from the origin, where
+        the frame would not keep its accuracy."""
+        x, y = self.to_local(lon, lat)
+        dist = np.atleast_1d(np.hypot(x, y))
+        far = ~(dist <= MAX_FRAME_DISTANCE_M)
+        if far.any():
+            k = int(np.argmax(far))
+            lon_k, lat_k = np.atleast_1d(lon)[k], np.atleast_1d(lat)[k]
+            raise ConfigError(
+                f"{what}: position [{float(lon_k):.9g}, {float(lat_k):.9g}] lies "
+                f"{float(dist[k]) / 1e3:.6g} km from the origin "
+                f"({self.lat:.9g}, {self.lon:.9g}); the local frame keeps its accuracy only "
+                f"within {MAX_FRAME_DISTANCE_M / 1e3:g} km (give an --origin near the field)")
+        return x, y
 
     def to_wgs84(self, x: Any, y: Any) -> tuple[np.ndarray, np.ndarray]:
         """Local metres (x, y) -> degrees (lon, lat)."""

@@ -37,6 +37,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import stat
 import tempfile
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -45,6 +46,7 @@ from pathlib import Path
 from typing import IO, Any
 
 from sedmag.core.errors import OutputError
+from sedmag.core.inputs import file_kind, same_file
 
 try:
     import fcntl
@@ -52,7 +54,7 @@ except ImportError:  # pragma: no cover - not POSIX: no locks, stale dirs are ag
     fcntl = None  # type: ignore[assignment]
 
 __all__ = ["Output", "check_outputs", "write_outputs", "commit_files", "recover_stale",
-           "STAGING_PREFIX"]
+           "output_directories", "STAGING_PREFIX"]
 
 #: Name prefix of the hidden staging directories.
 STAGING_PREFIX = ".sedmag-staging-"
@@ -83,13 +85,19 @@ class Output:
     suffixes: tuple[str, ...] = ()
 
 
-def _same_file(a: Path, b: Path) -> bool:
-    if os.path.realpath(a) == os.path.realpath(b):
-        return True
+def _target(path: str | Path) -> Path:
+    """Where an output is written: ``path`` with its links resolved. A symlink is written
+    through (its target is replaced, the link stays), as a shell's ``>`` does."""
+    return Path(os.path.realpath(path))
+
+
+def _not_regular(path: Path) -> str | None:
+    """What ``path`` is if it exists and is not a regular file (links followed), else None."""
     try:
-        return a.exists() and b.exists() and os.path.samefile(a, b)
+        mode = os.stat(path).st_mode
     except OSError:
-        return False
+        return None
+    return None if stat.S_ISREG(mode) else file_kind(mode)
 
 
 def check_outputs(outputs: Sequence[Output], *,
@@ -105,30 +113,37 @@ def check_outputs(outputs: Sequence[Output], *,
     Raises
     ------
     OutputError
-        Naming the option and the file: a directory given as a file, a missing or
-        unwritable directory, a wrong suffix, or two outputs (or an output and an input)
-        naming the same file.
+        Naming the option and the file: a directory given as a file, an existing path
+        that is not a regular file (a FIFO, a device, a socket), a missing or unwritable
+        directory, a wrong suffix, or two outputs (or an output and an input) naming the
+        same file (compared after resolving links, and by device and inode).
     """
     for out in outputs:
         p = Path(out.path)
-        parent = p.parent if str(p.parent) else Path(".")
         if str(p) == "" or p.is_dir():
             raise OutputError(f"{out.option} {p}: is a directory, expected a file name")
+        kind = _not_regular(p)
+        if kind is not None:
+            raise OutputError(f"{out.option} {p}: it is {kind}, not a regular file; an "
+                              f"output is written to a new file and renamed onto its "
+                              f"name, which would replace it")
+        target = _target(p)
+        parent = target.parent
         if not parent.is_dir():
             raise OutputError(f"{out.option} {p}: directory {parent} does not exist")
-        if not os.access(parent, os.W_OK | os.X_OK) or (p.exists() and
-                                                        not os.access(p, os.W_OK)):
+        if not os.access(parent, os.W_OK | os.X_OK) or (target.exists() and
+                                                        not os.access(target, os.W_OK)):
             raise OutputError(f"{out.option} {p}: not writable")
         if out.suffixes and not p.name.lower().endswith(out.suffixes):
             raise OutputError(f"{out.option} {p}: the file name must end in "
                               + " or ".join(out.suffixes))
     for i, a in enumerate(outputs):
         for b in outputs[i + 1:]:
-            if _same_file(Path(a.path), Path(b.path)):
+            if same_file(a.path, b.path):
                 raise OutputError(f"{a.option} and {b.option} name the same file {a.path}; "
                                   f"give each output its own file")
         for option, path in (inputs or {}).items():
-            if path is not None and _same_file(Path(a.path), Path(path)):
+            if path is not None and same_file(a.path, path):
                 raise OutputError(f"{a.option} {a.path} is the {option} input; it would be "
                                   f"overwritten")
 
@@ -141,6 +156,11 @@ def write_outputs(outputs: Sequence[Output]) -> None:
 
 def _directory(path: Path) -> Path:
     return Path(os.path.abspath(path.parent if str(path.parent) else "."))
+
+
+def output_directories(paths: Iterable[str | Path]) -> set[str]:
+    """The directories that outputs ``paths`` are written into (links resolved)."""
+    return {str(_directory(_target(p))) for p in paths}
 
 
 def _lock(directory: Path) -> IO[bytes] | None:
@@ -198,7 +218,11 @@ def commit_files(files: Sequence[tuple[str | Path, str | bytes]]) -> None:
     """
     if not files:
         return
-    targets = [Path(os.path.abspath(p)) for p, _ in files]
+    targets = [_target(p) for p, _ in files]
+    for given, target in zip((p for p, _ in files), targets, strict=True):
+        kind = _not_regular(target)
+        if kind is not None:
+            raise OutputError(f"cannot write {given}: it is {kind}, not a regular file")
     directories = list(dict.fromkeys(_directory(t) for t in targets))
     recover_stale(directories)
     umask = os.umask(0)
@@ -206,33 +230,30 @@ def commit_files(files: Sequence[tuple[str | Path, str | bytes]]) -> None:
     staging: dict[Path, Path] = {}
     locks: list[IO[bytes]] = []
     committed = False
+    current = targets[0]  # the file being worked on, for messages
     try:
         for directory in directories:
-            try:
-                stage = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=directory))
-            except OSError as exc:
-                first = next(t for t in targets if _directory(t) == directory)
-                raise OutputError(f"cannot write {first}: {exc.strerror}") from None
+            current = next(t for t in targets if _directory(t) == directory)
+            stage = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=directory))
             staging[directory] = stage
             locks.append(_new_lock(stage))
             if len(staging) > 1:
                 (stage / _POINTER).write_text(str(staging[directories[0]]))
         entries: list[list[str]] = []
         for k, (target, (_, content)) in enumerate(zip(targets, files, strict=True)):
+            current = target
             staged = staging[_directory(target)] / f"{k}-{target.name}"
-            try:
-                _write(staged, content, 0o666 & ~umask)
-            except OSError as exc:
-                raise OutputError(f"cannot write {target}: {exc.strerror}") from None
+            _write(staged, content, 0o666 & ~umask)
             entries.append([str(staged), str(target)])
         manifest: dict[str, Any] = {"files": entries,
                                     "dirs": [str(staging[d]) for d in directories]}
         primary = staging[directories[0]]
+        current = targets[0]
         _write(primary / (_MANIFEST + ".tmp"), json.dumps(manifest), 0o600)
         os.replace(primary / (_MANIFEST + ".tmp"), primary / _MANIFEST)
         committed = True
         _roll_forward(manifest)
-    except BaseException:
+    except BaseException as exc:
         if committed:  # finish what the manifest promised, then report the failure
             try:
                 _roll_forward(manifest)
@@ -241,6 +262,10 @@ def commit_files(files: Sequence[tuple[str | Path, str | bytes]]) -> None:
         else:
             for stage in staging.values():
                 shutil.rmtree(stage, ignore_errors=True)
+        if isinstance(exc, OSError):  # e.g. a full disk: name the output it hit
+            name = next(str(p) for (p, _), t in zip(files, targets, strict=True)
+                        if t == current)
+            raise OutputError(f"cannot write {name}: {exc.strerror or exc}") from None
         raise
     finally:
         for held in locks:

@@ -20,12 +20,14 @@ A claim's ``check`` makes the paper's statement a computed verdict; the kinds ar
 
 from __future__ import annotations
 
+import re
 import tomllib
 from collections.abc import Mapping, Sequence
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from sedmag.core.inputs import check_input, read_input
 from sedmag.study.claims import check_claim_spec
 from sedmag.study.spec import X_COLUMNS, Y_COLUMNS, Claim, FigureSpec, Series, Study, StudyError
 from sedmag.study.tasks import (
@@ -34,6 +36,11 @@ from sedmag.study.tasks import (
 )
 
 __all__ = ["load_study", "parse_study", "study_names", "study_path"]
+
+#: A study's name: it is the default output directory (``./NAME``), so no path
+#: separators, no ``..``, not empty.
+_PLAIN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}")
+
 
 def _refuse_unknown(table: dict[str, Any], allowed: Sequence[str], where: str) -> None:
     """One clear line for the first key of ``table`` that is not ``allowed``."""
@@ -51,9 +58,8 @@ def study_names() -> list[str]:
 def study_path(name_or_path: str) -> Path:
     """The file of a shipped study's name, or ``name_or_path`` itself if it is a file."""
     p = Path(name_or_path)
-    if p.suffix == ".toml" or p.is_file():
-        if not p.is_file():
-            raise StudyError(f"study file {name_or_path}: no such file")
+    if p.suffix == ".toml" or p.exists():
+        check_input(p, "study file", error=StudyError)
         return p
     shipped = resources.files("sedmag.study") / "studies" / f"{name_or_path}.toml"
     if not shipped.is_file():
@@ -66,7 +72,7 @@ def load_study(name_or_path: str) -> Study:
     """Read and check a study by shipped name or file path."""
     path = study_path(name_or_path)
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(read_input(path, "study file", error=StudyError).decode())
     except tomllib.TOMLDecodeError as exc:
         raise StudyError(f"{path.name}: not valid TOML: {exc}") from None
     return parse_study(data, source=path.name, base_dir=str(path.parent.resolve()))
@@ -106,6 +112,10 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>",
     head = _table(data, "study", source, ("name", "title", "description", "seeds",
                                           "first_seed", "docs"), ("name", "seeds"))
     name = _typed(head["name"], (str,), f"{source}: [study] name", "a string")
+    if not _PLAIN_NAME.fullmatch(name):
+        raise StudyError(f"{source}: [study] name: {name[:60]!r} must be a plain name "
+                         f"(letters, digits, '.', '_', '-', starting with a letter or digit, "
+                         f"at most 100 characters): it names the output directory")
     seeds = _typed(head["seeds"], (int,), f"{source}: [study] seeds", "an integer")
     first = _typed(head.get("first_seed", 0), (int,), f"{source}: [study] first_seed",
                    "an integer")

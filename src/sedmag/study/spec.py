@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from sedmag.core.errors import ConfigError, SedmagError
+from sedmag.core.inputs import InputError
 from sedmag.study.tasks import (
     MissionTask,
     canonical_json,
@@ -121,6 +122,10 @@ class Study:
     def definition_json(self) -> str:
         return canonical_json(self.definition())
 
+    def deployment_paths(self) -> list[str]:
+        """The deployment files the study reads (resolved), sorted."""
+        return sorted(self._deployment_paths())
+
     def _deployment_paths(self) -> set[str]:
         paths = set()
         for point in self.grid_points():
@@ -133,11 +138,14 @@ class Study:
     def _deployment_hashes(self) -> dict[str, str]:
         out = {}
         for p in sorted(self._deployment_paths()):
-            try:
-                out[Path(p).name] = file_sha256(p)
-            except OSError as exc:
-                raise StudyError(f"{self.source}: deployment {p}: {exc.strerror}") from None
+            out[Path(p).name] = self._sha256(p)
         return out
+
+    def _sha256(self, path: str) -> str:
+        try:
+            return file_sha256(path, "deployment file")
+        except InputError as exc:
+            raise StudyError(f"{self.source}: {exc}") from None
 
     def _resolve(self, path: str) -> str:
         p = Path(path)
@@ -161,7 +169,7 @@ class Study:
                 raise StudyError(f"{self.source}: series {s.label!r}: {exc}") from None
         hashes = {}
         for p in self._deployment_paths():
-            hashes[p] = file_sha256(p)
+            hashes[p] = self._sha256(p)
         out: list[MissionTask] = []
         for point in self.grid_points():
             for seed in self.seeds:

@@ -142,9 +142,13 @@ def task_id(series: str, planner: str, options: Mapping[str, Any],
     return hashlib.sha256(canonical_json(spec).encode()).hexdigest()[:16]
 
 
-def file_sha256(path: str | Path) -> str:
-    """SHA-256 of a file's bytes, hex."""
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+def file_sha256(path: str | Path, what: str = "deployment file") -> str:
+    """SHA-256 of an input file's bytes, hex; read with
+    :func:`sedmag.core.inputs.read_input` (a missing, non-regular or oversize file is a
+    :class:`~sedmag.core.inputs.InputError` naming ``what``, and a FIFO never blocks)."""
+    from sedmag.core.inputs import read_input
+
+    return hashlib.sha256(read_input(path, what)).hexdigest()
 
 
 def check_scenario_options(options: Mapping[str, Any], where: str) -> None:
@@ -180,11 +184,14 @@ def build_scenario(options: Mapping[str, Any], *, where: str = "scenario") -> Sc
     if "region" in options and "region_size" in options:
         raise ConfigError(f"{where}: give region or region_size, not both")
     if "region" in options:
-        try:
-            region = tuple((float(x), float(y)) for x, y in options["region"])
-        except (TypeError, ValueError):
+        vertices = options["region"]
+        if not all(isinstance(v, list | tuple) and len(v) == 2
+                   and all(isinstance(c, int | float) and not isinstance(c, bool) for c in v)
+                   for v in vertices):
             raise ConfigError(f"{where} region: expected a list of [x, y] vertices in "
-                              f"metres") from None
+                              f"metres (numbers; true/false are not numbers), got "
+                              f"{str(vertices)[:60]}")
+        region = tuple((float(x), float(y)) for x, y in vertices)
         if len(region) < 3:
             raise ConfigError(f"{where} region: a polygon needs at least 3 vertices")
     elif "region_size" in options:
