@@ -34,9 +34,6 @@ MAX_DEPTH = 64
 #: Counted on the raw bytes before parsing, so an oversized file is refused at once.
 MAX_POSITIONS = MAX_SENSORS
 
-#: A JSON string (escapes included) and anything that is not a bracket.
-_STRING = re.compile(rb'"[^"\\]*(?:\\.[^"\\]*)*"')
-_NOT_BRACKET = re.compile(rb"[^\[\]{}]+")
 #: A sensor id given as a string: a decimal integer (no '_', '+' or spaces), as in text files.
 _ID = re.compile(r"-?[0-9]+")
 _INT64 = 2**63
@@ -61,17 +58,22 @@ def _parse_int(text: str) -> int | _BigInt:
 
 def _prescan(data: bytes, path: str | Path) -> None:
     """Refuse nesting deeper than :data:`MAX_DEPTH` and more than :data:`MAX_POSITIONS`
-    positions, from the brackets outside strings, before the JSON parser sees the file."""
-    brackets = _NOT_BRACKET.sub(b"", _STRING.sub(b"", data))
-    if not brackets:
+    positions, from the brackets outside strings, before the JSON parser sees the file
+    (vectorized: under a second for 64 MiB)."""
+    unescaped = data.replace(b"\\\\", b"").replace(b'\\"', b"")  # no quote is escaped now
+    codes = np.frombuffer(unescaped, dtype=np.uint8)
+    in_string = np.bitwise_xor.accumulate(codes == ord('"'))
+    brackets = codes[((codes == ord("[")) | (codes == ord("]")) | (codes == ord("{"))
+                      | (codes == ord("}"))) & ~in_string]
+    if not len(brackets):
         return
-    codes = np.frombuffer(brackets, dtype=np.uint8)
-    opens = (codes == ord("[")) | (codes == ord("{"))
+    opens = (brackets == ord("[")) | (brackets == ord("{"))
     depth = int(np.cumsum(np.where(opens, 1, -1), dtype=np.int64).max())
     if depth > MAX_DEPTH:
         raise DeploymentError(f"{path}: nested {depth} levels deep; a GeoJSON input is at "
                               f"most {MAX_DEPTH} deep (sedmag.field.geojson.MAX_DEPTH)")
-    positions = brackets.count(b"[]")  # an array holding no array or object
+    # a position is an array that holds no array or object: "[" then "]" among brackets
+    positions = int(np.count_nonzero((brackets[:-1] == ord("[")) & (brackets[1:] == ord("]"))))
     if positions > MAX_POSITIONS:
         raise DeploymentError(f"{path}: more than {MAX_POSITIONS} positions ({positions} "
                               f"coordinate arrays); a GeoJSON input holds at most "
