@@ -223,6 +223,8 @@ def test_an_output_that_is_not_a_regular_file_is_refused(tmp_path, kind):
             "socket": stat.S_ISSOCK}[kind](mode), "the output path was replaced"
 
 
+@pytest.mark.skipif(os.geteuid() == 0, reason="as root a regression would replace the "
+                    "system's /dev/null; the private device node below covers root")
 def test_dev_null_as_an_output_is_refused(tmp_path):
     code, _, stderr = run_in_process(["run", "--quiet", *SMALL, "--json", "/dev/null"],
                                      tmp_path)
@@ -294,17 +296,17 @@ def test_a_full_disk_names_the_output_file(tmp_path, monkeypatch, fails):
 
 # --- study names ---------------------------------------------------------------------
 
-@pytest.mark.parametrize("name", ["../escaped", "/tmp/sedmag-abs-study", "", ".", "a/b",
-                                  ".hidden"])
+@pytest.mark.parametrize("name", ["../escaped", "ABSOLUTE", "", ".", "a/b", ".hidden"])
 def test_a_study_name_that_is_not_a_plain_name_is_refused(tmp_path, name):
     (tmp_path / "work").mkdir()
     work = tmp_path / "work"
+    if name == "ABSOLUTE":  # an absolute path, inside tmp_path so a regression stays there
+        name = str(tmp_path / "absolute")
     (work / "d.txt").write_bytes(DEPLOYMENT)
     _study(work, "d.txt", name=name)
     code, _, stderr = run_in_process(["reproduce", "s.toml"], work)
     assert_refused(code, stderr, {"s.toml", "d.txt"}, work, "must be a plain name")
     assert os.listdir(tmp_path) == ["work"]
-    assert not os.path.exists("/tmp/sedmag-abs-study")
 
 
 def test_a_study_region_of_booleans_is_refused(tmp_path):
