@@ -315,3 +315,13 @@ def test_a_study_region_of_booleans_is_refused(tmp_path):
         'region = [[true, false], [30, 0], [30, 30]]\n[[series]]\nplanner = "zcurve"\n')
     code, _, stderr = run_in_process(["reproduce", "s.toml", "--out", "out"], tmp_path)
     assert_refused(code, stderr, {"s.toml"}, tmp_path, "true/false are not numbers")
+
+
+def test_a_study_report_that_is_a_fifo_is_refused_before_any_mission(tmp_path):
+    (tmp_path / "d.txt").write_bytes(DEPLOYMENT)
+    _study(tmp_path, "d.txt")
+    (tmp_path / "out").mkdir()
+    _fifo(tmp_path / "out" / "report.md")
+    code, _, stderr = run_in_process(["reproduce", "s.toml", "--out", "out"], tmp_path)
+    assert_refused(code, stderr, {"s.toml", "d.txt", "out"}, tmp_path, "a FIFO")
+    assert os.listdir(tmp_path / "out") == ["report.md"]  # no store was made

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import os
 import shlex
+import stat
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, NoReturn
@@ -30,8 +31,9 @@ def interrupted(exc: Interrupted, *, resumable: bool = True) -> NoReturn:
 
 def _refuse_overwritten_inputs(study: Study, study_name: str, out: Path) -> None:
     """An input of the study (its file, its deployments) may not be one of the files the
-    command writes (``report.md``, the figures) nor lie in its store."""
-    from sedmag.core.inputs import same_file
+    command writes (``report.md``, the figures) nor lie in its store; and those files, if
+    they exist, must be regular files (checked before any mission runs)."""
+    from sedmag.core.inputs import file_kind, same_file
     from sedmag.study.files import study_path
 
     source = study_path(study_name)
@@ -39,6 +41,14 @@ def _refuse_overwritten_inputs(study: Study, study_name: str, out: Path) -> None
         ("a deployment of the study", p) for p in study.deployment_paths()]
     outputs = [out / "report.md"] + [out / "figures" / name for f in study.figures
                                      for name in (f.file, Path(f.file).with_suffix(".png"))]
+    for target in outputs:
+        try:
+            mode = os.stat(target).st_mode
+        except OSError:
+            continue
+        if not stat.S_ISREG(mode):
+            raise click.UsageError(f"--out {out}: {target} is {file_kind(mode)}, not a "
+                                   f"regular file; the report would replace it")
     store = os.path.realpath(out / "store")
     for what, path in inputs:
         real = os.path.realpath(path)
