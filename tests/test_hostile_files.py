@@ -325,3 +325,11 @@ def test_a_study_report_that_is_a_fifo_is_refused_before_any_mission(tmp_path):
     code, _, stderr = run_in_process(["reproduce", "s.toml", "--out", "out"], tmp_path)
     assert_refused(code, stderr, {"s.toml", "d.txt", "out"}, tmp_path, "a FIFO")
     assert os.listdir(tmp_path / "out") == ["report.md"]  # no store was made
+
+
+def test_a_shipped_study_resolves_beside_its_own_output_directory(tmp_path, monkeypatch):
+    from sedmag.study.files import study_path
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "quick").mkdir()  # what a first `sedmag reproduce quick` leaves
+    assert study_path("quick").name == "quick.toml"

@@ -58,7 +58,8 @@ def study_names() -> list[str]:
 def study_path(name_or_path: str) -> Path:
     """The file of a shipped study's name, or ``name_or_path`` itself if it is a file."""
     p = Path(name_or_path)
-    if p.suffix == ".toml" or p.exists():
+    # a directory of a shipped study's name is its default output (./quick), not a file
+    if p.suffix == ".toml" or (p.exists() and not p.is_dir()):
         check_input(p, "study file", error=StudyError)
         return p
     shipped = resources.files("sedmag.study") / "studies" / f"{name_or_path}.toml"
