@@ -131,7 +131,7 @@ def test_config_file_must_be_a_readable_utf8_file(tmp_path, capsys):
     utf16.write_bytes("sensors = 40\n".encode("utf-16"))
     with pytest.raises(SystemExit):
         main(["run", "--config", str(utf16)])
-    assert "not UTF-8" in capsys.readouterr().err
+    assert "UTF-16" in capsys.readouterr().err
 
 
 def test_the_config_file_is_not_also_an_output(tmp_path, capsys):

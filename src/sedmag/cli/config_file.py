@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import tomllib
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any, TypeVar
 
 import click
@@ -48,18 +47,14 @@ def _settable(ctx: click.Context) -> dict[str, click.Option]:
 
 
 def _read(path: str) -> dict[str, Any]:
-    file = Path(path)
-    if not file.is_file():
-        raise click.BadParameter("not a regular file" if file.exists() else "no such file",
-                                 param_hint="--config")
-    if file.stat().st_size > MAX_CONFIG_BYTES:
-        raise click.BadParameter(f"larger than {MAX_CONFIG_BYTES} bytes; a configuration "
-                                 f"is a few hundred", param_hint="--config")
+    from sedmag.core.inputs import InputError, read_input_text
+
     try:
-        return tomllib.loads(file.read_bytes().decode("utf-8"))
-    except UnicodeDecodeError:
-        raise click.BadParameter(f"{path}: not UTF-8 text (TOML files are UTF-8)",
-                                 param_hint="--config") from None
+        text = read_input_text(path, "--config", max_bytes=MAX_CONFIG_BYTES)
+    except InputError as exc:
+        raise click.BadParameter(str(exc), param_hint="--config") from None
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise click.BadParameter(f"{path}: not valid TOML: {exc}",
                                  param_hint="--config") from None

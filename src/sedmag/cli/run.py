@@ -22,6 +22,7 @@ from sedmag.cli.config_file import print_config as render_config
 from sedmag.cli.faults import fault_fields, fault_options
 from sedmag.cli.options import (
     FIGURE_SUFFIXES,
+    check_input_file,
     check_writable,
     execution_options,
     note,
@@ -157,8 +158,7 @@ def _real_world_setup(rw: dict[str, Any], deployment: str | None, region: _Verti
         if region_given:
             raise click.UsageError("give --region-geojson or --region / --region-size, "
                                    "not both")
-        if not Path(rw["region_geojson"]).is_file():
-            raise click.UsageError(f"--region-geojson {rw['region_geojson']}: no such file")
+        check_input_file(rw["region_geojson"], "--region-geojson")
         georegion = read_region_geojson(rw["region_geojson"], origin=origin)
         origin, region = georegion.frame.origin, georegion.vertices
     if deployment is not None and deployment.lower().endswith((".geojson", ".json")) \
@@ -210,12 +210,8 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
     from sedmag.world.mission import run_mission  # loads the compiled kernels: on first use
 
     if deployment is not None:
-        found = Path(resolve_deployment(deployment))
-        if not found.is_file():
-            raise click.UsageError(f"--deployment {deployment}: " + (
-                "not a regular file" if found.exists() else
-                f"no such file or shipped deployment (shipped: "
-                f"{', '.join(SHIPPED_DEPLOYMENTS)})"))
+        check_input_file(resolve_deployment(deployment), "--deployment",
+                         f" or shipped deployment (shipped: {', '.join(SHIPPED_DEPLOYMENTS)})")
     refuse_conflicts(deployment, density)
     faults = fault_fields(beacon_loss, dead_sensors, drone_failure, battery_j, drones)
     region = None if region_text is None else parse_region(region_text)
@@ -239,7 +235,8 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         ("--trace", trace_path, lambda: result().trace_csv(), ()),
         ("--plot", plot_path, lambda: _render_plot(result()), FIGURE_SUFFIXES),
     ) if path is not None]
-    inputs = {"--deployment": deployment, "--config": config_path}
+    inputs = {"--deployment": None if deployment is None else resolve_deployment(deployment),
+              "--region-geojson": real_world["region_geojson"], "--config": config_path}
     planned = _planned_outputs(real_world, drones)
     prepare_outputs(outputs + planned, inputs)
     planner = get_planner(planner_name, **parse_options(planner_options))
