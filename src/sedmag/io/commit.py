@@ -130,7 +130,8 @@ def check_outputs(outputs: Sequence[Output], *,
         target = _target(p)
         parent = target.parent
         if not parent.is_dir():
-            raise OutputError(f"{out.option} {p}: directory {parent} does not exist")
+            shown = parent if p.is_symlink() else (p.parent if str(p.parent) else Path("."))
+            raise OutputError(f"{out.option} {p}: directory {shown} does not exist")
         if not os.access(parent, os.W_OK | os.X_OK) or (target.exists() and
                                                         not os.access(target, os.W_OK)):
             raise OutputError(f"{out.option} {p}: not writable")
