@@ -35,12 +35,23 @@ def test_a_planner_that_caches_the_truth_in_its_module_is_caught():
         STOLEN.clear()
 
 
-def test_a_planner_defined_in_a_function_is_refused_with_a_reason():
+def test_a_planner_defined_in_a_function_is_checked_by_value():
+    """cloudpickle carries a local class whole to the replay process."""
     class Local(Honest):
         pass
 
-    with pytest.raises(PlannerCheckError, match="pickled"):
-        check_planner(Local(), seeds=(0,))
+    check_planner(Local(), seeds=(0,))
+
+
+def test_a_planner_that_cannot_be_serialized_is_refused_with_a_reason():
+    import threading
+
+    class Locked(Honest):
+        def __init__(self):
+            self.lock = threading.Lock()
+
+    with pytest.raises(PlannerCheckError, match="cannot be serialized"):
+        check_planner(Locked(), seeds=(0,))
 
 
 def test_true_link_lengths_in_the_tables_are_caught(monkeypatch):

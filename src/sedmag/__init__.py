@@ -18,14 +18,16 @@ from sedmag.core.version import __version__
 _compat.install()  # the import paths of 0.2 (sedmag.simulator, ...), for one release
 
 if TYPE_CHECKING:
+    from sedmag.checks import check_planner
     from sedmag.core.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
     from sedmag.core.errors import ConfigError, DeploymentError, PlannerError, SedmagError
     from sedmag.field.build import build_deployment
     from sedmag.field.deployment import Deployment
     from sedmag.field.files import load_deployment
     from sedmag.field.generators import generate_deployment
-    from sedmag.planners import get_planner, planner_names
+    from sedmag.planners import get_planner, planner_names, register_planner
     from sedmag.protocol import MissionBrief, Planner
+    from sedmag.study.sweep import sweep
     from sedmag.world.mission import run_mission
     from sedmag.world.results import DroneStats, MissionResult
 
@@ -40,6 +42,8 @@ _HOME = {
     "ConfigError": "sedmag.core.errors", "DeploymentError": "sedmag.core.errors",
     "PlannerError": "sedmag.core.errors", "SedmagError": "sedmag.core.errors",
     "get_planner": "sedmag.planners", "planner_names": "sedmag.planners",
+    "register_planner": "sedmag.planners", "check_planner": "sedmag.checks",
+    "sweep": "sedmag.study.sweep",
     "MissionBrief": "sedmag.protocol", "Planner": "sedmag.protocol",
     "DroneStats": "sedmag.world.results", "MissionResult": "sedmag.world.results",
     "build_deployment": "sedmag.field.build", "run_mission": "sedmag.world.mission",
@@ -75,9 +79,12 @@ __all__ = [
     "SedmagError",
     "__version__",
     "build_deployment",
+    "check_planner",
     "generate_deployment",
     "get_planner",
     "load_deployment",
     "planner_names",
+    "register_planner",
     "run_mission",
+    "sweep",
 ]

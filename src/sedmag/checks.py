@@ -12,7 +12,9 @@
    yields exactly the same actions. So its actions are a function of its observations
    and its seed alone; a planner that peeks at the truth (through the garbage collector,
    a module-level cache, anything of this process) diverges or fails there. The planner
-   must therefore be picklable (a module-level class);
+   is serialized by value (cloudpickle) before the first mission, so a class defined in
+   ``__main__`` (a notebook cell, a script without a main guard) is checked too, and
+   what it gathered while flying is not in its copy;
 2. **same seed, same result**: two runs give identical metrics, except wall times;
 3. **metrics are consistent**: ``energy = e_tp L + e_b N_B`` and
    ``latency = N_B t_b + L / v + wait`` per drone (``wait``: hovering for other drones'
@@ -26,10 +28,8 @@ from __future__ import annotations
 
 import copy
 import math
-import multiprocessing
 import pickle
 from collections.abc import Iterable
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field, fields, is_dataclass
 from typing import Any
 
@@ -226,18 +226,66 @@ def _replay_all(planner: Planner, recordings: list[_Recording], name: str) -> st
     return None
 
 
-def _replay_elsewhere(planner: Planner, recordings: list[_Recording], name: str) -> None:
-    """Rule 1b in a *spawned* process: a fresh interpreter that never held a world, so no
-    module-level cache, garbage-collector find or shared memory can carry the truth."""
+def _freeze(planner: Planner, name: str) -> bytes:
+    """``planner`` serialized by value (cloudpickle: a class of ``__main__``, a notebook
+    cell's, travels whole), *before* it flies: module-level state it gathers during the
+    check (a cache of the truth) is not in the copy the replay gets."""
+    import cloudpickle
+
     try:
-        pickle.dumps(planner)
+        return cloudpickle.dumps(planner)  # type: ignore[no-any-return]
     except Exception as exc:
-        raise PlannerCheckError(f"{name}: the planner cannot be pickled ({exc}); define it "
-                                f"at module level so the check can replay it in a fresh "
-                                f"process") from None
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:
-        failure = pool.submit(_replay_all, planner, recordings, name).result()
+        raise PlannerCheckError(f"{name}: the planner cannot be serialized for the replay "
+                                f"in a fresh process ({type(exc).__name__}: {exc})") from None
+
+
+def _replay_child(job: str, answer: str) -> int:
+    """The replay process's main: read ``job`` (the frozen planner, the recordings and
+    the name), replay, write the verdict to ``answer`` as JSON."""
+    import json
+
+    with open(job, "rb") as fh:
+        frozen, recordings, name = pickle.load(fh)
+    try:
+        planner = pickle.loads(frozen)
+    except Exception as exc:
+        failure: str | None = (f"{name}: the planner cannot be rebuilt in a fresh process "
+                               f"({type(exc).__name__}: {exc})")
+    else:
+        failure = _replay_all(planner, recordings, name)
+    with open(answer, "w", encoding="utf-8") as fh:
+        json.dump({"failure": failure}, fh)
+    return 0
+
+
+def _replay_elsewhere(frozen: bytes, recordings: list[_Recording], name: str) -> None:
+    """Rule 1b in a *fresh* interpreter (``python -c``, not a ``multiprocessing`` child,
+    which would rerun an unguarded ``__main__``): it never held a world, so no
+    module-level cache, garbage-collector find or shared memory can carry the truth. It
+    sees this process's ``sys.path`` (so classes of importable modules resolve), and
+    ``frozen`` (:func:`_freeze`) brings the rest by value."""
+    import json
+    import os
+    import subprocess
+    import sys
+    import tempfile
+
+    import cloudpickle
+
+    with tempfile.TemporaryDirectory(prefix="sedmag-check-") as tmp:
+        job, answer = os.path.join(tmp, "job.pickle"), os.path.join(tmp, "answer.json")
+        with open(job, "wb") as fh:
+            cloudpickle.dump((frozen, recordings, name), fh)
+        env = {**os.environ, "PYTHONPATH": os.pathsep.join(p or os.getcwd() for p in sys.path)}
+        code = ("import sys; from sedmag.checks import _replay_child; "
+                "sys.exit(_replay_child(sys.argv[1], sys.argv[2]))")
+        proc = subprocess.run([sys.executable, "-c", code, job, answer], env=env,
+                              capture_output=True, text=True)
+        if not os.path.exists(answer):
+            tail = " ".join(proc.stderr.strip().splitlines()[-1:]) or f"exit {proc.returncode}"
+            raise PlannerCheckError(f"{name}: the replay in a fresh process failed ({tail})")
+        with open(answer, encoding="utf-8") as fh:
+            failure = json.load(fh)["failure"]
     if failure is not None:
         raise PlannerCheckError(failure)
 
@@ -289,21 +337,27 @@ def without_wall_times(value: Any) -> Any:
     return value
 
 
-def check_planner(planner: Planner, *, scenario: Scenario | None = None,
+def check_planner(planner: Any, *, scenario: Scenario | None = None,
                   seeds: Iterable[int] = (0, 1)) -> None:
     """Run ``planner`` on small missions and raise :class:`PlannerCheckError` unless it
     follows the rules in the module docstring.
 
     Parameters
     ----------
-    planner : the planner to check.
+    planner : the planner to check: an instance, a factory (a class; built without
+        options), a registered name or an import reference (``module:Class``). A class
+        defined in ``__main__`` (a notebook, a script without a main guard) works.
     scenario : missions to fly (default: 60 sensors in 60 m x 60 m).
     seeds : one mission per seed.
     """
+    from sedmag.planners.registry import build, resolve
     from sedmag.world.mission import run_mission
 
+    if isinstance(planner, type) or not callable(getattr(planner, "plan", None)):
+        planner = build(*resolve(planner), {})
     scenario = scenario or Scenario(sensors=60, region=((0, 0), (60, 0), (60, 60), (0, 60)))
     name = planner.name
+    frozen = _freeze(planner, name)
     all_recordings: list[_Recording] = []
     for seed in seeds:
         recordings: list[_Recording] = []
@@ -315,4 +369,4 @@ def check_planner(planner: Planner, *, scenario: Scenario | None = None,
         if without_wall_times(again.metrics()) != without_wall_times(result.metrics()):
             raise PlannerCheckError(f"{name}: seed {seed} gave different metrics on a rerun")
         all_recordings.extend(recordings)
-    _replay_elsewhere(planner, all_recordings, name)
+    _replay_elsewhere(frozen, all_recordings, name)

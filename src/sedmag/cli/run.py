@@ -146,7 +146,7 @@ def _real_world_setup(rw: dict[str, Any], deployment: str | None, region: _Verti
 
 @click.command()
 @click.option("--planner", "planner_name", default="sedmag", show_default=True,
-              help="Planner name (see `sedmag planners`).")
+              help="Planner name (see `sedmag planners`) or import reference MODULE:CLASS.")
 @scenario_options("sensors", "density", "drones")
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
               help="The one seed of every random draw (an integer >= 0).")

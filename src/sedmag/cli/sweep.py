@@ -42,9 +42,19 @@ _HEADERS = {"failure_ratio": "failure (%)", "rmse_m": "RMSE (m)", "crlb_rmse_m":
             "path_length_m": "path (m)", "energy_j": "energy (J)", "latency_s": "latency (s)"}
 
 
+def _split_spec(spec: str) -> tuple[str, str]:
+    """``NAME[:OPTIONS]`` or ``MODULE:CLASS[:OPTIONS]`` -> (planner, options text): the
+    part after the first ``:`` is options when it holds a ``=``, else a class name."""
+    parts = spec.split(":")
+    if len(parts) > 1 and "=" not in parts[1]:
+        return ":".join(parts[:2]), ":".join(parts[2:])
+    return parts[0], ":".join(parts[1:])
+
+
 def _planner_spec(spec: str, common: dict[str, Any]) -> tuple[str, dict[str, Any]]:
-    """``NAME`` or ``NAME:KEY=VALUE,KEY=VALUE`` -> (name, options)."""
-    name, _, rest = spec.partition(":")
+    """``NAME``, ``MODULE:CLASS``, either followed by ``:KEY=VALUE,KEY=VALUE`` ->
+    (planner, options)."""
+    name, rest = _split_spec(spec)
     pairs = tuple(p for p in rest.split(",") if p) if rest else ()
     return name, {**common, **parse_options(pairs)}
 
@@ -109,9 +119,9 @@ def _sweep_figure(rows: list[dict[str, Any]], labels: list[str], x: str, path: s
 @click.command()
 @click.option("--planner", "planners_", multiple=True, default=("sedmag",), show_default=True,
               metavar="NAME[:KEY=VALUE,...]",
-              help="Planner, optionally with its own options, e.g. sedmag:order_method="
-                   "exact-dft (repeatable; the same planner twice compares two option "
-                   "sets).")
+              help="Planner (a name, or an import reference MODULE:CLASS), optionally with "
+                   "its own options, e.g. sedmag:order_method=exact-dft (repeatable; the "
+                   "same planner twice compares two option sets).")
 @scenario_options("planner_options", "sensors", "density", grid=True)
 @click.option("--seeds", type=int, default=20, show_default=True,
               help="Missions per point: seeds first-seed .. first-seed + seeds - 1.")
@@ -156,7 +166,7 @@ def sweep(planners_: tuple[str, ...], planner_options: tuple[str, ...],
     counts = () if density or deployment else tuple(sensors or DEFAULT_SENSORS)
     points = max(1, len(density) or len(counts)) * math.prod(
         max(1, len(v)) for v in (drones, sigma_db, min_beacons))
-    workers = check_sweep_options(tuple(p.partition(":")[0] for p in planners_), counts,
+    workers = check_sweep_options(tuple(_split_spec(p)[0] for p in planners_), counts,
                                   seeds, first_seed, workers, points=points)
     if sensors and density:
         raise click.UsageError("give --sensors or --density, not both")

@@ -36,12 +36,26 @@ class StudyError(ConfigError):
 
 @dataclass(frozen=True)
 class Series:
-    """One line of the figures: a planner under one option set (and scenario overrides)."""
+    """One line of the figures: a planner under one option set (and scenario overrides).
+
+    ``planner`` is a planner name or import reference; from Python it may also be a
+    planner instance or factory: it is then replaced by the planner's name, and the
+    factory, serialized by value, goes with every task to the workers (``factory``).
+    """
 
     label: str
     planner: str
     options: Mapping[str, Any] = field(default_factory=dict)
     scenario: Mapping[str, Any] = field(default_factory=dict)
+    factory: bytes | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.planner, str):
+            from sedmag.planners.registry import portable, resolve
+
+            obj = self.planner
+            object.__setattr__(self, "planner", resolve(obj)[0])
+            object.__setattr__(self, "factory", portable(obj))
 
 
 @dataclass(frozen=True)
@@ -152,13 +166,16 @@ class Study:
             If a series names a planner that is not registered, or a planner option that
             the planner does not have.
         """
-        from sedmag.planners import get_planner
+        from sedmag.planners.registry import build, from_portable, portable
 
+        factories: dict[str, bytes | None] = {}
         for s in self.series:
             try:
-                get_planner(s.planner, **s.options)
+                blob = s.factory if s.factory is not None else portable(s.planner)
+                build(s.planner, from_portable(s.planner, blob), s.options)
             except SedmagError as exc:
                 raise StudyError(f"{self.source}: series {s.label!r}: {exc}") from None
+            factories[s.label] = blob
         hashes = {}
         for p in self._deployment_paths():
             hashes[p] = file_sha256(p)
@@ -172,5 +189,6 @@ class Study:
                         opts["deployment"] = self._resolve(opts["deployment"])
                         sha = hashes[opts["deployment"]]
                     out.append(MissionTask(self.name, len(out), s.label, s.planner,
-                                           dict(s.options), opts, seed, sha, provenance))
+                                           dict(s.options), opts, seed, sha, provenance,
+                                           factories[s.label]))
         return out

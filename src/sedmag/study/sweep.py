@@ -17,7 +17,8 @@ from typing import Any
 from sedmag.study.aggregate import RATIO_METRICS, group_rows, point_interval
 from sedmag.study.tasks import MissionTask, run_task
 
-__all__ = ["SweepTask", "sweep_tasks", "run_task", "run_sweep", "summarize", "markdown_table"]
+__all__ = ["SweepTask", "sweep", "sweep_tasks", "run_task", "run_sweep", "summarize",
+           "markdown_table"]
 
 #: Metrics summarized by :func:`summarize`, with their table headers.
 SUMMARY_METRICS: dict[str, str] = {
@@ -35,22 +36,56 @@ SUMMARY_METRICS: dict[str, str] = {
 SweepTask = MissionTask
 
 
-def sweep_tasks(planners: Sequence[str], sensors: Sequence[int], seeds: Iterable[int], *,
+def sweep_tasks(planners: Sequence[Any], sensors: Sequence[int], seeds: Iterable[int], *,
                 scenario: Mapping[str, Any] | None = None,
                 options: Mapping[str, Mapping[str, Any]] | None = None) -> list[MissionTask]:
     """The tasks of a sweep, in a fixed order: sensor count, then seed, then planner.
 
-    ``scenario`` holds scenario options in ``sedmag run``'s names (e.g. ``{"drones": 6,
-    "sigma": 3.0}``); ``options`` maps a planner name to its options.
+    ``planners`` are planner specs: names, import references (``module:Class``),
+    planner instances or factories (:mod:`sedmag.planners.registry`); a planner that
+    exists only in this process travels to the workers by value. ``scenario`` holds
+    scenario options in ``sedmag run``'s names (e.g. ``{"drones": 6, "sigma": 3.0}``);
+    ``options`` maps a planner name to its options.
+
+    Raises
+    ------
+    PlannerError
+        For a spec that is not a planner, or an unknown option.
     """
+    from sedmag.planners.registry import build, from_portable, portable, resolve
+
+    resolved = []
+    for p in planners:
+        name = p if isinstance(p, str) else resolve(p)[0]
+        blob = portable(p)
+        build(name, from_portable(name, blob), dict((options or {}).get(name, {})))
+        resolved.append((name, blob))
     seeds = list(seeds)
     out: list[MissionTask] = []
     for n in sensors:
         for s in seeds:
-            for p in planners:
-                out.append(MissionTask("sweep", len(out), p, p, dict((options or {}).get(p, {})),
-                                       {**(scenario or {}), "sensors": n}, s))
+            for name, blob in resolved:
+                out.append(MissionTask("sweep", len(out), name, name,
+                                       dict((options or {}).get(name, {})),
+                                       {**(scenario or {}), "sensors": n}, s, factory=blob))
     return out
+
+
+def sweep(planners: Sequence[Any], sensors: Sequence[int] = (80, 160, 240, 320, 400, 480),
+          seeds: Iterable[int] | int = 20, *, scenario: Mapping[str, Any] | None = None,
+          options: Mapping[str, Mapping[str, Any]] | None = None, workers: int = 2,
+          progress: bool = False, scheduler: str | None = None) -> list[dict[str, Any]]:
+    """Fly every planner on every sensor count and seed; the rows, in task order.
+
+    :func:`sweep_tasks` then :func:`run_sweep`. ``planners`` may mix names, import
+    references, planner instances and factories; ``seeds`` is a count (seeds 0 .. n-1)
+    or the seeds themselves. Each (sensor count, seed) is one field shared by every
+    planner, so the planners can be compared seed by seed
+    (:func:`sedmag.study.stats.paired_comparison`).
+    """
+    seed_list = range(seeds) if isinstance(seeds, int) else seeds
+    tasks = sweep_tasks(planners, sensors, seed_list, scenario=scenario, options=options)
+    return run_sweep(tasks, workers=workers, progress=progress, scheduler=scheduler)
 
 
 def run_sweep(tasks: Sequence[MissionTask], *, workers: int = 2,

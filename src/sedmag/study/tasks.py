@@ -13,7 +13,7 @@ import json
 import math
 import traceback
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -109,6 +109,9 @@ class MissionTask:
     seed : the mission's seed.
     deployment_sha256 : hash of the deployment file, or ``None``.
     provenance : ``sedmag_version`` and ``git_commit`` written into the row.
+    factory : the planner's factory serialized by value (cloudpickle) when a fresh worker
+        cannot resolve ``planner`` by name (a planner registered at run time or given as
+        an object: :func:`sedmag.planners.registry.portable`), else ``None``.
     """
 
     study: str
@@ -120,6 +123,7 @@ class MissionTask:
     seed: int
     deployment_sha256: str | None = None
     provenance: Mapping[str, str | None] | None = None
+    factory: bytes | None = field(default=None, repr=False)
 
     @property
     def task_id(self) -> str:
@@ -220,10 +224,10 @@ def build_scenario(options: Mapping[str, Any], *, where: str = "scenario") -> Sc
 
 def run_task(task: MissionTask) -> dict[str, Any]:
     """Fly one task's mission; its row, with the keys of :data:`ROW_SCHEMA` in order."""
-    from sedmag.planners import get_planner
+    from sedmag.planners.registry import build, from_portable
     from sedmag.world.mission import run_mission
 
-    planner = get_planner(task.planner, **task.options)
+    planner = build(task.planner, from_portable(task.planner, task.factory), task.options)
     result = run_mission(build_scenario(task.scenario), planner, seed=task.seed)
     m = result.metrics()
     sc = m["scenario"]
