@@ -162,6 +162,23 @@ def test_sweep_takes_objects_and_ships_them_to_workers(registered):
     assert one[0]["beacon_points"] == 1 and one[1]["beacon_points"] == 4
 
 
+@pytest.mark.slow  # a Dask LocalCluster's start-up
+def test_a_registered_planner_runs_on_a_dask_cluster_as_in_process(registered):
+    @dataclass(frozen=True)
+    class Local:
+        name: str = "local"
+
+        def plan(self, brief, rng):
+            yield Hello()
+            yield Beacon(brief.max_range_m)
+
+    registered("local", Local)
+    one = sweep(["local"], sensors=[20], seeds=2, scenario=SMALL, workers=1)
+    dask = sweep(["local"], sensors=[20], seeds=2, scenario=SMALL, workers=2,
+                 scheduler="local")
+    assert canonical_rows(one) == canonical_rows(dask)
+
+
 def test_the_study_runner_takes_planner_objects(tmp_path):
     from sedmag.study import Study, run_study
     from sedmag.study.spec import Series
