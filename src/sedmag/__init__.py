@@ -37,8 +37,8 @@ if TYPE_CHECKING:
 _HOME = {
     "DroneConfig": "sedmag.core.config", "LocalizationConfig": "sedmag.core.config",
     "RadioConfig": "sedmag.core.config", "Scenario": "sedmag.core.config",
-    "Deployment": "sedmag.field.deployment", "generate_deployment": "sedmag.field.deployment",
-    "load_deployment": "sedmag.field.deployment",
+    "Deployment": "sedmag.field.deployment", "generate_deployment": "sedmag.field.generators",
+    "load_deployment": "sedmag.field.files",
     "ConfigError": "sedmag.core.errors", "DeploymentError": "sedmag.core.errors",
     "PlannerError": "sedmag.core.errors", "SedmagError": "sedmag.core.errors",
     "get_planner": "sedmag.planners", "planner_names": "sedmag.planners",

@@ -3,6 +3,7 @@
 - :mod:`~sedmag.study.files`: TOML study files and the shipped studies
 - :mod:`~sedmag.study.tasks`: one mission as a task, and its row (the store's schema)
 - :mod:`~sedmag.study.store`: the resumable results store (JSON lines + Parquet)
+- :mod:`~sedmag.study.frames`: a store as a pandas DataFrame (:func:`load`)
 - :mod:`~sedmag.study.executors`: this process, local processes, Dask
 - :mod:`~sedmag.study.runner`: run the missing missions of a study into its store
 - :mod:`~sedmag.study.stats`: Student-t, Clopper-Pearson, paired comparisons
@@ -11,10 +12,11 @@
 """
 
 from sedmag.study.files import load_study, study_names
+from sedmag.study.frames import load
 from sedmag.study.runner import RunSummary, run_study
 from sedmag.study.spec import Study
 from sedmag.study.store import Store, canonical_rows
 from sedmag.study.tasks import ROW_SCHEMA, MissionTask, run_task
 
 __all__ = ["ROW_SCHEMA", "MissionTask", "RunSummary", "Store", "Study", "canonical_rows",
-           "load_study", "run_study", "run_task", "study_names"]
+           "load", "load_study", "run_study", "run_task", "study_names"]

@@ -171,6 +171,9 @@ class Store:
         rows = self.sorted_rows()
         table = pa.table({name: [r[name] for r in rows] for name, _, _ in ROW_SCHEMA},
                          schema=schema)
+        from sedmag.study.arrow import nest_json_columns  # JSON text -> structs, lists
+
+        table = nest_json_columns(table)
         target = self.path / "missions.parquet"
         tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
         try:

@@ -17,8 +17,8 @@ from typing import Any
 from sedmag.study.aggregate import RATIO_METRICS, group_rows, point_interval
 from sedmag.study.tasks import MissionTask, run_task
 
-__all__ = ["SweepTask", "sweep", "sweep_tasks", "run_task", "run_sweep", "summarize",
-           "markdown_table"]
+__all__ = ["SweepTask", "as_row", "sweep", "sweep_tasks", "run_task", "run_sweep",
+           "summarize", "markdown_table"]
 
 #: Metrics summarized by :func:`summarize`, with their table headers.
 SUMMARY_METRICS: dict[str, str] = {
@@ -113,11 +113,38 @@ def run_sweep(tasks: Sequence[MissionTask], *, workers: int = 2,
     return [rows[t.task_id] for t in tasks]
 
 
-def summarize(rows: Sequence[Mapping[str, Any]],
+def as_row(row: Mapping[str, Any]) -> Mapping[str, Any]:
+    """A study row, or a mission's :meth:`~sedmag.world.results.MissionResult.metrics`
+    (or :meth:`~sedmag.world.results.MissionResult.flat_metrics`) given the row columns
+    that :func:`summarize` reads (``density_per_m2``, ``unlocalized``)."""
+    if "density_per_m2" in row and "unlocalized" in row:
+        return row
+    out = dict(row)
+    if "density_per_m2" not in out:
+        scenario = out.get("scenario")
+        out["density_per_m2"] = (scenario.get("density_per_m2")
+                                 if isinstance(scenario, Mapping)
+                                 else out.get("scenario.density_per_m2"))
+    if "unlocalized" not in out:
+        faults = out.get("faults")
+        left = (faults.get("sensors_remaining") if isinstance(faults, Mapping)
+                else out.get("faults.sensors_remaining"))
+        out["unlocalized"] = (left if left is not None
+                              else int(round(out["failure_ratio"] * out["sensors"])))
+    return out
+
+
+def summarize(rows: Sequence[Mapping[str, Any]] | Any,
               metrics: Sequence[str] = tuple(SUMMARY_METRICS)) -> list[dict[str, Any]]:
     """Mean (pooled ratio for failure) and 95 % interval half-width (Student-t;
     Clopper-Pearson for ratios, whose interval is not symmetric: ``_low``/``_high``
-    give its ends) of ``metrics`` per (planner, sensors) group."""
+    give its ends) of ``metrics`` per (planner, sensors) group.
+
+    ``rows`` are study rows (:func:`run_sweep`, :func:`sedmag.study.load`), missions'
+    ``metrics()`` or ``flat_metrics()``, or a ``pandas.DataFrame`` of any of these."""
+    if hasattr(rows, "to_dict") and hasattr(rows, "columns"):  # a DataFrame
+        rows = rows.to_dict("records")
+    rows = [as_row(r) for r in rows]
     out = []
     for (planner, sensors), group in group_rows(rows, ["planner", "sensors"]).items():
         entry: dict[str, Any] = {"planner": planner, "sensors": sensors, "runs": len(group),

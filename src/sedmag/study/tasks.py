@@ -85,6 +85,7 @@ ROW_SCHEMA: tuple[tuple[str, str, str], ...] = (
     ("faults", "str", "JSON: the metrics' faults object; null without faults"),
     ("planning_time_s", "float", "wall time inside the planner, s"),
     ("wall_time_s", "float", "wall time of the whole mission, s"),
+    ("per_drone", "str", "JSON: each drone's totals (the metrics' per_drone list)"),
 )
 
 #: Columns that are wall-clock time and differ between runs of the same mission.
@@ -256,6 +257,7 @@ def run_task(task: MissionTask) -> dict[str, Any]:
                  "crlb_rmse_m", "beacons_per_sensor", "beacon_points", "path_length_m",
                  "energy_j", "latency_s", "planning_time_s", "wall_time_s"):
         row[name] = m[name]
+    row["per_drone"] = canonical_json(m["per_drone"])
     return {name: row[name] for name, _, _ in ROW_SCHEMA}
 
 

@@ -165,6 +165,41 @@ class MissionResult:
             out["faults"] = self.faults
         return out
 
+    def flat_metrics(self) -> dict[str, Any]:
+        """:meth:`metrics` with nested objects flattened into dotted keys:
+        ``scenario.density_per_m2``, ``planner_info.<key>``, ``per_drone.0.energy_j``,
+        ``beacons_per_sensor_by_range.base``, ``faults.<key>`` (lists of numbers, such
+        as the region's vertices, stay one value)."""
+        out: dict[str, Any] = {}
+
+        def put(key: str, value: Any) -> None:
+            if isinstance(value, dict) and value:
+                for k, v in value.items():
+                    put(f"{key}.{k}" if key else str(k), v)
+            elif (isinstance(value, list) and value
+                  and all(isinstance(v, dict) for v in value)):
+                for i, v in enumerate(value):
+                    put(f"{key}.{i}", v)
+            else:
+                out[key] = value
+
+        put("", self.metrics())
+        return out
+
+    def to_frame(self) -> Any:
+        """One-row ``pandas.DataFrame`` of :meth:`flat_metrics` (null becomes NaN or
+        None); ``pandas.concat`` of many missions' frames is a table of results.
+
+        Raises
+        ------
+        MissingDependency
+            Without pandas (``pip install 'sedmag[pandas]'``).
+        """
+        from sedmag.core.optional import require
+
+        pd = require("pandas", "pandas", "MissionResult.to_frame()")
+        return pd.DataFrame([self.flat_metrics()])
+
     def metrics_json(self) -> str:
         """:meth:`metrics` as indented JSON text with a trailing newline."""
         return json.dumps(self.metrics(), indent=2, sort_keys=False) + "\n"
