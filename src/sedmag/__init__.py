@@ -10,12 +10,17 @@ The front door is :func:`run_mission`::
 from __future__ import annotations
 
 import importlib
+import logging
 from typing import TYPE_CHECKING, Any
 
 from sedmag import _compat
 from sedmag.core.version import __version__
 
 _compat.install()  # the import paths of 0.2 (sedmag.simulator, ...), for one release
+
+# What the library reports (notes, fault events, retries) goes to the "sedmag" logger;
+# nothing is shown unless the application configures logging (the CLI does: -v, -q).
+logging.getLogger("sedmag").addHandler(logging.NullHandler())
 
 if TYPE_CHECKING:
     from sedmag.checks import check_planner

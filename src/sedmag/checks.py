@@ -27,6 +27,7 @@
 from __future__ import annotations
 
 import copy
+import logging
 import math
 import pickle
 from collections.abc import Iterable
@@ -49,6 +50,8 @@ from sedmag.protocol import (
 from sedmag.world.results import MissionResult
 
 __all__ = ["PlannerCheckError", "check_planner", "check_result", "without_wall_times"]
+
+log = logging.getLogger(__name__)
 
 #: Types that hold the truth; none may be reachable from a planner's inputs.
 _TRUTH_TYPE_NAMES = frozenset({"World", "Deployment", "cKDTree", "KDTree", "MissionResult"})
@@ -272,6 +275,7 @@ def _replay_elsewhere(frozen: bytes, recordings: list[_Recording], name: str) ->
 
     import cloudpickle
 
+    log.debug("%s: replaying %d recorded drones in a fresh process", name, len(recordings))
     with tempfile.TemporaryDirectory(prefix="sedmag-check-") as tmp:
         job, answer = os.path.join(tmp, "job.pickle"), os.path.join(tmp, "answer.json")
         with open(job, "wb") as fh:

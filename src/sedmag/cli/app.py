@@ -9,10 +9,17 @@ a crash: :mod:`sedmag.io.commit`). Ctrl-C prints ``sedmag: aborted`` and exits 1
 second Ctrl-C exits at once (SIGTERM likewise, status 143). A bug (an exception that is
 not a user mistake) also ends in one line, ``sedmag: error: internal error: ...``, exit
 70; set ``SEDMAG_TRACEBACK=1`` to see its traceback.
+
+Logging: what the library reports goes to the ``sedmag`` logger. By default its warnings
+are collected like Python warnings and printed, one ``sedmag: warning:`` line each, only
+on success; ``-v`` prints its info records (notes, fault events, a resumed store) as they
+happen, ``-vv`` its debug records too (every mission, every redrawn field), as
+``sedmag: info: ...`` lines; ``-q`` prints no notes and no warnings (errors only).
 """
 
 from __future__ import annotations
 
+import logging
 import os
 import signal
 import sys
@@ -34,10 +41,48 @@ from sedmag.planners import planner_names
 __all__ = ["cli", "main", "Interrupted"]
 
 
+#: The library's logger (every module logs to a child of it).
+_LOG = logging.getLogger("sedmag")
+
+
+class _Collect(logging.Handler):
+    """Keeps the library's warnings for the end of a successful command."""
+
+    def __init__(self) -> None:
+        super().__init__(logging.WARNING)
+        self.records: list[logging.LogRecord] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.records.append(record)
+
+
+class _Line(logging.Formatter):
+    def format(self, record: logging.LogRecord) -> str:
+        return f"sedmag: {record.levelname.lower()}: {' '.join(record.getMessage().split())}"
+
+
+#: Per command: ``quiet`` (-q) and the live handler of -v (removed when main returns).
+_STATE: dict[str, Any] = {}
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="sedmag")
-def cli() -> None:
+@click.option("-v", "--verbose", count=True,
+              help="Report what sedmag does on stderr as it happens: -v notes and fault "
+                   "events, -vv also every mission and redrawn field.")
+@click.option("-q", "--quiet", is_flag=True,
+              help="No notes or warnings on stderr, only errors.")
+def cli(verbose: int, quiet: bool) -> None:
     """Plan and simulate drone missions that localize ground IoT sensors."""
+    if verbose and quiet:
+        raise click.UsageError("give -v or -q, not both")
+    _STATE["quiet"] = quiet
+    if verbose:
+        live = logging.StreamHandler(sys.stderr)
+        live.setFormatter(_Line())
+        _LOG.addHandler(live)
+        _LOG.setLevel(logging.INFO if verbose == 1 else logging.DEBUG)
+        _STATE["live"] = live
 
 
 @cli.command()
@@ -106,8 +151,13 @@ def _fail(message: str, code: int) -> None:
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the CLI under the error contract (see the module notes)."""
     caught: list[warnings.WarningMessage] = []
+    collect, level = _Collect(), _LOG.level
+    _LOG.addHandler(collect)
+    _LOG.setLevel(logging.WARNING)
+    _STATE.clear()
     try:
-        with _sigint_policy(), warnings.catch_warnings(record=True) as caught:
+        with _logging_restored(collect, level), _sigint_policy(), \
+                warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("default")
             cli.main(args=argv, prog_name="sedmag", standalone_mode=False)
     except (Interrupted, KeyboardInterrupt, click.exceptions.Abort) as stop:
@@ -129,9 +179,31 @@ def main(argv: list[str] | None = None) -> None:
             raise
         _fail(f"internal error: {type(exc).__name__}: {exc} (please report it; "
               f"SEDMAG_TRACEBACK=1 shows the traceback)", 70)
+    if _STATE.get("quiet"):
+        return
+    if "live" not in _STATE:  # with -v they were shown as they happened
+        seen: set[str] = set()
+        for record in collect.records:
+            line = _Line().format(record)
+            if line not in seen:
+                seen.add(line)
+                click.echo(line, err=True)
     for w in _unique(caught):
         kind = "note" if issubclass(w.category, Note) else "warning"
         click.echo(f"sedmag: {kind}: {' '.join(str(w.message).split())}", err=True)
+
+
+@contextmanager
+def _logging_restored(collect: logging.Handler, level: int) -> Iterator[None]:
+    """Remove this command's handlers from the library's logger when it ends."""
+    try:
+        yield
+    finally:
+        _LOG.removeHandler(collect)
+        live = _STATE.get("live")
+        if live is not None:
+            _LOG.removeHandler(live)
+        _LOG.setLevel(level)
 
 
 def _unique(caught: list[warnings.WarningMessage]) -> list[warnings.WarningMessage]:

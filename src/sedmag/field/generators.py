@@ -43,6 +43,7 @@ resulting fields are connected fields, i.e. drawn *conditioned on* connectivity.
 
 from __future__ import annotations
 
+import logging
 import math
 
 import numba
@@ -56,6 +57,8 @@ from sedmag.field.deployment import Deployment, is_connected, link_count, unit_d
 
 __all__ = ["uniform_positions", "clustered_positions", "hotspot_positions", "grown_positions",
            "generate_deployment", "growth_budget", "MAX_GROWTH_DRAWS"]
+
+log = logging.getLogger(__name__)
 
 #: Rounds of a rejection loop (uniform points in a polygon, cluster offsets) before it
 #: gives up; one or two rounds suffice for any polygon of positive area.
@@ -266,6 +269,7 @@ def generate_deployment(n: int, region: shapely.Polygon, layout: str, range_m: f
         graph = unit_disk_graph(positions, range_m, tree=tree)
         if is_connected(graph):
             return Deployment(np.arange(n, dtype=np.int64), positions, region)
+        log.debug("the %s field of %d sensors is not connected; drawn again", layout, n)
     density = n / region.area
     raise DeploymentError(
         f"no connected {layout} deployment of {n} sensors (density {density:.4f}/m^2, "

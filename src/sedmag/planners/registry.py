@@ -167,6 +167,8 @@ def register_planner(name: str, factory: Factory, *, overwrite: bool = False) ->
         where = "registered" if name in _REGISTERED else "an installed entry point"
         raise PlannerError(f"register_planner: planner {name!r} is already {where}; pass "
                            f"overwrite=True to replace it")
+    if taken:
+        log.info("planner %r replaced by %r", name, factory)
     _REGISTERED[name] = factory
 
 

@@ -6,6 +6,7 @@ This is the one code path of ``sedmag reproduce`` and ``sedmag sweep``.
 
 from __future__ import annotations
 
+import logging
 import os
 import signal
 import sys
@@ -24,6 +25,8 @@ from sedmag.study.store import Store, provenance
 from sedmag.study.tasks import MissionTask
 
 __all__ = ["MissionCrash", "RunSummary", "run_study"]
+
+log = logging.getLogger(__name__)
 
 
 class MissionCrash(RuntimeError):
@@ -127,6 +130,11 @@ def run_study(study: Study, store_dir: str | Path, *, workers: int = 2,
         missing = [t for t in tasks if t.task_id not in store.rows]
         executor = make_executor(workers, scheduler)
         before = len(tasks) - len(missing)
+        if before:
+            log.info("study %s: %d of %d missions are already in %s; running the other %d",
+                     study.name, before, len(tasks), store.path, len(missing))
+        log.info("study %s: %d missions on %s", study.name, len(missing),
+                 executor.description)
         start = time.perf_counter()
         ran = 0
         bar = tqdm(total=len(tasks), initial=before, unit="mission", leave=True,
@@ -138,6 +146,7 @@ def run_study(study: Study, store_dir: str | Path, *, workers: int = 2,
                     outcomes = executor.outcomes(missing, stop.is_set) if missing else ()
                     for status, tid, payload in outcomes:
                         if status == "ok":
+                            log.debug("mission %s done", _describe(by_id[tid]))
                             store.append(payload)
                             ran += 1
                             bar.update()

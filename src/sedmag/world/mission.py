@@ -23,6 +23,7 @@ autopilot keeps it within its battery and flies it home.
 from __future__ import annotations
 
 import heapq
+import logging
 import math
 import time
 from collections.abc import Callable
@@ -52,6 +53,9 @@ from sedmag.world.station import GroundStation
 from sedmag.world.truth import World
 
 __all__ = ["run_mission"]
+
+log = logging.getLogger(__name__)
+
 
 def _briefs(scenario: Scenario, region: shapely.Polygon) -> list[MissionBrief]:
     sectors = equal_area_sectors(region, scenario.drones) if scenario.drones > 1 else [region]
@@ -126,8 +130,12 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
         gens[i].close()
         drones[i].ended, drones[i].ended_at_s = reason, drones[i].clock_s
         if reason == "failed":
+            log.info("fault: drone %d failed at %.1f s; the ground station hands its sensors "
+                     "to the others", i, drones[i].clock_s)
             station.lose(i, fail_at + HEARTBEAT_TIMEOUT_S)
         elif reason == "battery":
+            log.info("fault: drone %d is flying home at %.1f s: its battery would not last "
+                     "the next action", i, drones[i].clock_s)
             station.lose(i, drones[i].clock_s)
 
     def release() -> None:
