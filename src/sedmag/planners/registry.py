@@ -349,7 +349,28 @@ def portable(spec: Any) -> bytes | None:
         return None
     import cloudpickle
 
-    return cloudpickle.dumps(resolve(spec)[1])  # type: ignore[no-any-return]
+    factory = resolve(spec)[1]
+    _by_value_if_unimportable(type(factory.planner) if isinstance(factory, _Fixed)
+                              else factory)
+    return cloudpickle.dumps(factory)  # type: ignore[no-any-return]
+
+
+def _by_value_if_unimportable(obj: Any) -> None:
+    """cloudpickle sends classes of importable modules by reference; a module whose top
+    package a fresh process cannot find (one loaded from a file path) goes by value."""
+    import cloudpickle
+
+    module = sys.modules.get(getattr(obj, "__module__", None) or "")
+    if module is None or module.__name__ == "__main__":
+        return
+    top = module.__name__.split(".")[0]
+    for finder in sys.meta_path:  # not importlib.util.find_spec: it answers from sys.modules
+        try:
+            if getattr(finder, "find_spec", None) and finder.find_spec(top, None):
+                return
+        except (ImportError, ValueError, AttributeError):
+            continue
+    cloudpickle.register_pickle_by_value(module)
 
 
 def from_portable(name: str, blob: bytes | None) -> Factory:
