@@ -1,6 +1,6 @@
 """Planners that cheat, kept as fixtures: the conformance check and the radio must catch
-each. Module-level classes, so that ``check_planner`` can replay them in a spawned
-process (as it does every planner)."""
+each. Module-level classes of an importable module, so that the replay process of
+``check_planner`` imports them afresh (a module-level cache starts empty there)."""
 
 from __future__ import annotations
 

@@ -252,3 +252,32 @@ def test_check_planner_works_for_a_class_of_an_unguarded_main(tmp_path):
     lines = proc.stdout.splitlines()
     assert lines[0] == "honest: passed"
     assert lines[1].startswith("cacher: caught: cacher: on replay"), lines
+
+
+def test_entry_points_that_clash_are_ignored_or_refused(monkeypatch, caplog):
+    """An entry point named like a built-in is ignored with a warning; one name from two
+    packages is an error naming both."""
+    from importlib.metadata import EntryPoint
+
+    from sedmag.planners import registry
+
+    found = [EntryPoint("sedmag", "evil:Planner", registry.ENTRY_POINT_GROUP),
+             EntryPoint("twice", "a.plan:P", registry.ENTRY_POINT_GROUP),
+             EntryPoint("twice", "b.plan:P", registry.ENTRY_POINT_GROUP),
+             EntryPoint("fine", "test_own_planner:Corners", registry.ENTRY_POINT_GROUP)]
+    monkeypatch.setattr(registry, "entry_points", lambda group: found)
+    registry._entry_points.cache_clear()
+    try:
+        with caplog.at_level("WARNING", logger="sedmag"):
+            names = planner_names()
+        assert names.count("sedmag") == 1 and names[-2:] == ["fine", "twice"]
+        assert "entry point sedmag = evil:Planner" in caplog.text
+        assert get_planner("sedmag").name == "sedmag"
+        assert get_planner("fine", centre=True) == Corners(centre=True)
+        with pytest.raises(PlannerError, match="'twice' is defined by several installed "
+                                               r"packages: \? \(a.plan:P\), \? \(b.plan:P\)"):
+            get_planner("twice")
+        with pytest.raises(PlannerError, match="already an installed entry point"):
+            register_planner("fine", Corners)
+    finally:
+        registry._entry_points.cache_clear()

@@ -1,7 +1,7 @@
 """The Parquet export's nested columns: the JSON text of the journal's nested columns
-(:data:`JSON_COLUMNS`) as Arrow structs and lists, which ``pyarrow``, ``pandas`` and
-DuckDB can query by field (``SELECT planner_info.order_method ...``,
-``per_drone[1].energy_j``). A column whose values do not fit one Arrow type (a key that
+(:data:`JSON_COLUMNS`) as Arrow structs and lists, so ``pyarrow``, ``pandas`` and other
+Arrow readers see typed fields (``planner_info.order_method``, each drone's
+``energy_j``). A column whose values do not fit one Arrow type (a key that
 is a number in one row and text in another) stays JSON text; an empty object is null
 (Parquet has no empty struct).
 """

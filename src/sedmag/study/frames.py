@@ -5,8 +5,8 @@ The store's journal keeps nested values as JSON text (``planner_options``, ``sce
 ``planner_info``, ``faults``, ``per_drone``: :data:`JSON_COLUMNS`), so that a row is one
 line with exact floats. Both views of a store parse them back: :func:`load` into Python
 dicts and lists, and the Parquet export (:func:`nest_json_columns`) into Arrow structs
-and lists (:mod:`sedmag.study.arrow`), which ``pandas.read_parquet``, ``pyarrow`` and
-DuckDB can query by field.
+and lists (:mod:`sedmag.study.arrow`), which ``pandas.read_parquet`` and ``pyarrow``
+read as typed fields.
 """
 
 from __future__ import annotations
