@@ -281,3 +281,33 @@ def test_entry_points_that_clash_are_ignored_or_refused(monkeypatch, caplog):
             register_planner("fine", Corners)
     finally:
         registry._entry_points.cache_clear()
+
+
+def test_a_study_file_names_a_planner_by_import_reference(tmp_path):
+    (tmp_path / "own.toml").write_text(textwrap.dedent("""
+        [study]
+        name = "own"
+        seeds = 2
+        [scenario]
+        sensors = 20
+        region_size = 40.0
+        [[series]]
+        label = "mine"
+        planner = "test_own_planner:Corners"
+        options = { centre = true }
+        [[series]]
+        planner = "no_such_module_xyz:Planner"
+    """))
+    code, _, err = run_in_process(["reproduce", "own.toml", "--out", "out", "--quiet"],
+                                  tmp_path)
+    assert code == 1 and err.count("\n") == 1
+    assert "series 'no_such_module_xyz:Planner'" in err and "cannot import" in err
+    text = (tmp_path / "own.toml").read_text()
+    (tmp_path / "own.toml").write_text(text[:text.rindex("[[series]]")])
+    code, _, err = run_in_process(["reproduce", "own.toml", "--out", "out", "--workers", "2",
+                                   "--quiet"], tmp_path)
+    assert code == 0, err
+    rows = [json.loads(x) for x in
+            (tmp_path / "out" / "store" / "missions.jsonl").read_text().splitlines()]
+    assert [r["planner"] for r in rows] == ["test_own_planner:Corners"] * 2
+    assert {r["beacon_points"] for r in rows} == {5}
