@@ -86,3 +86,17 @@ def test_library_warnings_are_shown_on_success_only(tmp_path, monkeypatch):
 def test_verbose_and_quiet_together_are_refused(tmp_path):
     code, _, err = run_in_process(["-v", "-q", "planners"], tmp_path)
     assert code == 2 and err == "sedmag: error: give -v or -q, not both\n"
+
+
+def test_verbose_shows_the_records_of_local_worker_processes(tmp_path):
+    args = ["sweep", "--planner", "sedmag", "--sensors", "40", "--region-size", "50",
+            "--drones", "2", "--drone-failure", "1@30", "--seeds", "2", "--workers", "2",
+            "--quiet"]
+    code, out, err = run_in_process(args, tmp_path)
+    assert code == 0 and err == ""
+    code, out_v, err_v = run_in_process(["-v", *args], tmp_path)
+    assert code == 0
+    assert err_v.count("sedmag: info: fault: drone 1 failed at 30.0 s") == 2, err_v
+    assert "sedmag: info: study sweep: 2 missions on 2 local worker processes" in err_v
+    assert [x.split("|")[:4] for x in out_v.splitlines()] == \
+        [x.split("|")[:4] for x in out.splitlines()]

@@ -13,6 +13,8 @@ parent is gone, so a SIGKILLed run leaves no orphans.
 
 from __future__ import annotations
 
+import logging
+import logging.handlers
 import os
 import signal
 import threading
@@ -141,9 +143,20 @@ def _watch_parent(parent: int) -> None:
         time.sleep(0.5)
 
 
-def _worker_init(parent: int) -> None:
+def _worker_init(parent: int, log_queue: Any = None, log_level: int = logging.WARNING) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
+    if log_queue is not None:  # the parent shows the library's info: send records there
+        logger = logging.getLogger("sedmag")
+        logger.addHandler(logging.handlers.QueueHandler(log_queue))
+        logger.setLevel(log_level)
+
+
+class _Relay(logging.Handler):
+    """Hands a worker's log record to this process's logger of the same name."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        logging.getLogger(record.name).handle(record)
 
 
 class LocalProcessExecutor:
@@ -157,15 +170,23 @@ class LocalProcessExecutor:
         self.workers = cap_workers(workers)
         self.description = f"{self.workers} local worker processes"
         self._pool: ProcessPoolExecutor | None = None
+        self._listener: logging.handlers.QueueListener | None = None
 
     def outcomes(self, tasks: Sequence[MissionTask],
                  should_stop: Callable[[], bool]) -> Iterator[Outcome]:
         import multiprocessing
 
         ctx = multiprocessing.get_context("spawn")
+        library = logging.getLogger("sedmag")
+        log_queue = None
+        if library.isEnabledFor(logging.INFO):  # -v: the workers' records are shown too
+            log_queue = ctx.Queue()
+            self._listener = logging.handlers.QueueListener(log_queue, _Relay())
+            self._listener.start()
         self._pool = ProcessPoolExecutor(self.workers, mp_context=ctx,
                                          initializer=_worker_init,
-                                         initargs=(os.getpid(),))
+                                         initargs=(os.getpid(), log_queue,
+                                                   library.getEffectiveLevel()))
         pending: set[Future[Outcome]] = set()
         queue = iter(tasks)
         try:
@@ -186,8 +207,11 @@ class LocalProcessExecutor:
             self.kill()
 
     def kill(self) -> None:
+        listener, self._listener = self._listener, None
         pool, self._pool = self._pool, None
         if pool is None:
+            if listener is not None:
+                listener.stop()
             return
         # ProcessPoolExecutor has no public way to end running workers before Python
         # 3.14 (terminate_workers); its process table is the documented-by-source way.
@@ -198,6 +222,8 @@ class LocalProcessExecutor:
         pool.shutdown(wait=False, cancel_futures=True)
         for p in processes:
             p.join(timeout=5)
+        if listener is not None:
+            listener.stop()  # after the workers: their last records are shown
 
     def abandon(self) -> None:
         pool = self._pool
@@ -221,8 +247,6 @@ class DaskExecutor:
                             else f"Dask scheduler {address}")
 
     def _connect(self) -> Any:
-        import logging
-
         from distributed import Client, LocalCluster
 
         for name in ("distributed", "tornado"):
