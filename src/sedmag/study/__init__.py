@@ -3,9 +3,9 @@
 - :mod:`~sedmag.study.files`: TOML study files and the shipped studies
 - :mod:`~sedmag.study.tasks`: one mission as a task, and its row (the store's schema)
 - :mod:`~sedmag.study.store`: the resumable results store (JSON lines + Parquet)
-- :mod:`~sedmag.study.frames`: a store as a pandas DataFrame (:func:`load`)
 - :mod:`~sedmag.study.executors`: this process, local processes, Dask
 - :mod:`~sedmag.study.runner`: run the missing missions of a study into its store
+- :mod:`~sedmag.study.frames`: a store as a pandas DataFrame (:func:`load`)
 - :mod:`~sedmag.study.stats`: Student-t, Clopper-Pearson, paired comparisons
 - :mod:`~sedmag.study.aggregate`, :mod:`~sedmag.study.claims`,
   :mod:`~sedmag.study.figures`, :mod:`~sedmag.study.report`: from rows to the report

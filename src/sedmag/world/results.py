@@ -165,6 +165,25 @@ class MissionResult:
             out["faults"] = self.faults
         return out
 
+    def metrics_json(self) -> str:
+        """:meth:`metrics` as indented JSON text with a trailing newline."""
+        return json.dumps(self.metrics(), indent=2, sort_keys=False) + "\n"
+
+    def trace_csv(self) -> str:
+        """The trace as CSV text (header ``drone,step,x,y,event,target``)."""
+        buf = io.StringIO()
+        writer = csv.writer(buf, lineterminator="\n")
+        writer.writerow(TRACE_HEADER)
+        for r in self.trace:
+            writer.writerow((r.drone, r.step, f"{r.x:.6f}", f"{r.y:.6f}", r.event,
+                             "" if r.target is None else r.target))
+        return buf.getvalue()
+
+    @property
+    def errors_m(self) -> np.ndarray:
+        """Per-sensor location error (m), NaN where not localized."""
+        return np.linalg.norm(self.estimates - self.true_positions, axis=1)
+
     def flat_metrics(self) -> dict[str, Any]:
         """:meth:`metrics` with nested objects flattened into dotted keys:
         ``scenario.density_per_m2``, ``planner_info.<key>``, ``per_drone.0.energy_j``,
@@ -199,25 +218,6 @@ class MissionResult:
 
         pd = require("pandas", "pandas", "MissionResult.to_frame()")
         return pd.DataFrame([self.flat_metrics()])
-
-    def metrics_json(self) -> str:
-        """:meth:`metrics` as indented JSON text with a trailing newline."""
-        return json.dumps(self.metrics(), indent=2, sort_keys=False) + "\n"
-
-    def trace_csv(self) -> str:
-        """The trace as CSV text (header ``drone,step,x,y,event,target``)."""
-        buf = io.StringIO()
-        writer = csv.writer(buf, lineterminator="\n")
-        writer.writerow(TRACE_HEADER)
-        for r in self.trace:
-            writer.writerow((r.drone, r.step, f"{r.x:.6f}", f"{r.y:.6f}", r.event,
-                             "" if r.target is None else r.target))
-        return buf.getvalue()
-
-    @property
-    def errors_m(self) -> np.ndarray:
-        """Per-sensor location error (m), NaN where not localized."""
-        return np.linalg.norm(self.estimates - self.true_positions, axis=1)
 
 
 def summarize_errors(errors: np.ndarray) -> tuple[float, float, float]:
