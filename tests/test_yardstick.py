@@ -17,8 +17,10 @@ from sedmag.world.yardstick import (
     covering_bound,
     covering_radius,
     emst_lengths,
+    hole_covering_bound,
     path_lower_bound,
     spanning_tree_bound,
+    union_area_lower,
 )
 
 SQUARE = shapely.box(0.0, 0.0, 100.0, 100.0)
@@ -92,6 +94,31 @@ def test_covering_bound_is_the_sweep_width_bound_with_no_gaps():
     assert covering_bound(100.0, 50.0, 0.0) == 0.0
 
 
+@settings(max_examples=30, deadline=None)
+@given(st.integers(1, 80), st.integers(0, 2**32 - 1), st.floats(0.5, 20.0))
+def test_the_union_of_disks_area_is_a_lower_bound_and_close(n, seed, d):
+    pts = np.random.default_rng(seed).uniform(0, 60, size=(n, 2))
+    exact = shapely.union_all(shapely.buffer(shapely.points(pts), d, quad_segs=256)).area
+    exact *= (256 * 4 / (2 * math.pi) * math.sin(2 * math.pi / (256 * 4))) ** -1  # disks
+    got = union_area_lower(pts, np.array([d]), cell_m=0.2)[0]
+    assert got <= exact
+    assert got >= exact - shapely.union_all(shapely.buffer(
+        shapely.points(pts), d)).length * 0.3  # lost: a rim of about a cell's diagonal
+
+
+def test_the_hole_bound_beats_the_region_bound_on_a_field_with_a_hole():
+    # sensors on the left half only: the region's covering radius is half the field,
+    # but the sensors' own neighbourhood still needs a long sweep
+    left = _grid(10)[_grid(10)[:, 0] < 50]
+    b = path_lower_bound(left, SQUARE, [(25.0, 50.0)], 5.0)
+    assert b.covering_m < b.hole_covering_m == b.lower_bound_m
+    # half the area of the full grid's sweep bound, give or take the cells' rim
+    assert b.hole_covering_m == pytest.approx(covering_bound(5000, 5.0, 5 * math.sqrt(2)),
+                                              rel=0.25)
+    # one sensor: a disk needs no path
+    assert hole_covering_bound(np.array([[0.0, 0.0]]), 5.0)[0] == 0.0
+
+
 def test_emst_equals_the_complete_graphs_mst():
     rng = np.random.default_rng(3)
     pts = rng.uniform(0, 100, size=(200, 2))
@@ -120,10 +147,12 @@ def test_two_far_sensors_give_their_gap_minus_two_ranges():
 
 def test_the_bound_is_the_larger_of_the_two():
     dense = path_lower_bound(_grid(10), SQUARE, [(50.0, 50.0)], 12.59)
-    assert dense.lower_bound_m == dense.covering_m > dense.spanning_tree_m
+    assert dense.lower_bound_m == max(dense.covering_m, dense.hole_covering_m)
+    assert dense.covering_m > dense.spanning_tree_m
     assert dense.covering_m == pytest.approx(covering_bound(1e4, 12.59, 5 * math.sqrt(2)))
     sparse = path_lower_bound(_grid(3), SQUARE, [(50.0, 50.0)], 5.0)
     assert sparse.lower_bound_m == sparse.spanning_tree_m > sparse.covering_m
+    assert sparse.spanning_tree_m > sparse.hole_covering_m
 
 
 def _feasible_path(pts: np.ndarray, start: np.ndarray, r: float) -> float:

@@ -169,7 +169,7 @@ class Store:
 
         schema = pa.schema([(name, _ARROW_TYPES[kind]) for name, kind, _ in ROW_SCHEMA])
         rows = self.sorted_rows()
-        table = pa.table({name: [r[name] for r in rows] for name, _, _ in ROW_SCHEMA},
+        table = pa.table({name: [r.get(name) for r in rows] for name, _, _ in ROW_SCHEMA},
                          schema=schema)
         target = self.path / "missions.parquet"
         tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")

@@ -75,6 +75,10 @@ ROW_SCHEMA: tuple[tuple[str, str, str], ...] = (
     ("path_length_m", "float", "total path length L, m"),
     ("energy_j", "float", "total energy (paper eq. 13), J"),
     ("latency_s", "float", "mission latency, max over drones (paper eq. 2), s"),
+    ("path_lower_bound_m", "float", "lower bound on a complete mission's path, m (docs/bounds.md)"),
+    ("path_over_bound", "float", "path_length_m / path_lower_bound_m"),
+    ("path_oracle_m", "float", "reference path from the true positions, m; null without oracle"),
+    ("rmse_over_crlb", "float", "rmse_m / crlb_rmse_m"),
     ("planner_info", "str", "JSON: what the planner reported"),
     ("sedmag_version", "str", "version of the sedmag package that ran the mission"),
     ("git_commit", "str", "git commit of the source tree, when available"),
@@ -250,7 +254,8 @@ def run_task(task: MissionTask) -> dict[str, Any]:
     }
     for name in ("localized_ratio", "failure_ratio", "rmse_m", "mean_error_m", "max_error_m",
                  "crlb_rmse_m", "beacons_per_sensor", "beacon_points", "path_length_m",
-                 "energy_j", "latency_s", "planning_time_s", "wall_time_s"):
+                 "energy_j", "latency_s", "path_lower_bound_m", "path_over_bound",
+                 "path_oracle_m", "rmse_over_crlb", "planning_time_s", "wall_time_s"):
         row[name] = m[name]
     return {name: row[name] for name, _, _ in ROW_SCHEMA}
 

@@ -17,6 +17,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 
 from sedmag.core.version import __version__
+from sedmag.world.yardstick import PathBound
 
 __all__ = [
     "DroneStats",
@@ -72,6 +73,13 @@ def _clean(value: float) -> float | None:
     return None if value is None or not math.isfinite(value) else float(value)
 
 
+def _ratio(value: float, bound: float | None) -> float | None:
+    """``value / bound``, or None unless both are finite and the bound positive."""
+    if bound is None or not (math.isfinite(value) and math.isfinite(bound) and bound > 0):
+        return None
+    return float(value / bound)
+
+
 @dataclass(frozen=True, eq=False)
 class MissionResult:
     """Everything measured in one mission.
@@ -97,6 +105,11 @@ class MissionResult:
     sectors : each drone's sector (polygon vertices, m), where it started.
     crlb_m : (N,) each sensor's Cramer-Rao bound at its true position from the beacons it
         heard, m (infinite where fewer than enough beacons).
+    path_bound : the lower bounds on the path of any mission that localizes every (live)
+        sensor with beacons reaching at most the sensor range
+        (:mod:`sedmag.world.yardstick`, docs/bounds.md); the metrics' ``path_lower_bound_m``.
+    path_oracle_m : the length of the reference path of :mod:`sedmag.world.oracle`, m,
+        when the scenario asked for it (``oracle=True``), else None.
     faults : with any fault on (:mod:`sedmag.world.faults`), what the faults did and what was
         left (the metrics' ``faults`` object, docs/faults.md); None without faults. With
         dead sensors, ``localized_ratio``, ``failure_ratio`` and ``beacons_per_sensor``
@@ -135,6 +148,8 @@ class MissionResult:
     sectors: tuple[tuple[tuple[float, float], ...], ...] = field(default=(), repr=False)
     crlb_m: np.ndarray | None = field(repr=False, default=None)
     faults: dict[str, Any] | None = None
+    path_bound: PathBound | None = None
+    path_oracle_m: float | None = None
 
     def metrics(self) -> dict[str, Any]:
         """The metrics JSON object (SPEC section 7), JSON-safe (NaN becomes null)."""
@@ -160,10 +175,23 @@ class MissionResult:
         for name in ("energy_paper_j", "energy_rotary_wing_j"):
             values = [getattr(d, name) for d in self.per_drone]
             out[name] = None if None in values else _clean(sum(values))
+        out.update(self._yardstick())
         out["sedmag_version"] = __version__
         if self.faults is not None:  # only with faults: fault-free metrics are unchanged
             out["faults"] = self.faults
         return out
+
+    def _yardstick(self) -> dict[str, float | None]:
+        """The lower bounds and the ratios to them (docs/bounds.md); null where undefined
+        (no bound, a zero bound, no localized sensor, a zero CRLB without shadowing)."""
+        bound = None if self.path_bound is None else self.path_bound.lower_bound_m
+        return {
+            "path_lower_bound_m": _clean(bound) if bound is not None else None,
+            "path_over_bound": _ratio(self.path_length_m, bound),
+            "path_oracle_m": _clean(self.path_oracle_m) if self.path_oracle_m is not None
+            else None,
+            "rmse_over_crlb": _ratio(self.rmse_m, self.crlb_rmse_m),
+        }
 
     def metrics_json(self) -> str:
         """:meth:`metrics` as indented JSON text with a trailing newline."""

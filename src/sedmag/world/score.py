@@ -23,6 +23,7 @@ from sedmag.protocol import (
 from sedmag.world.flight import DroneState, energy_spent_j
 from sedmag.world.results import DroneStats, MissionResult, TraceRow, summarize_errors
 from sedmag.world.truth import World
+from sedmag.world.yardstick import path_lower_bound
 
 
 def mission_result(scenario: Scenario, planner: Planner, seed: int, world: World,
@@ -45,7 +46,12 @@ def mission_result(scenario: Scenario, planner: Planner, seed: int, world: World
     planner_info: dict[str, Any] = info[0] if len(info) == 1 else {"drones": info}
     fault_facts = None if world.faults is None else _fault_facts(
         scenario, world, deployment, briefs, drones, received)
-    wall_s = time.perf_counter() - wall0
+    wall_s = time.perf_counter() - wall0  # the yardsticks below are not the mission's
+    truth = deployment.positions[live]
+    starts = [b.start for b in briefs]
+    r = scenario.radio.sensor_range_m
+    path_bound = path_lower_bound(truth, deployment.region, starts, r) if truth.size else None
+    oracle_m = None
     return MissionResult(
         planner=planner.name, sensors=n, drones=len(drones), seed=seed,
         localized_ratio=localized_ratio, failure_ratio=1.0 - localized_ratio,
@@ -63,7 +69,8 @@ def mission_result(scenario: Scenario, planner: Planner, seed: int, world: World
         ids=deployment.ids, true_positions=deployment.positions, estimates=estimates,
         localized=world.localized.copy(), beacons_received=received,
         links=world.true_links, region=vertices(deployment.region), trace=tuple(trace),
-        sectors=tuple(b.sector for b in briefs), crlb_m=bound, faults=fault_facts)
+        sectors=tuple(b.sector for b in briefs), crlb_m=bound, faults=fault_facts,
+        path_bound=path_bound, path_oracle_m=oracle_m)
 
 
 def _components(links: csr_matrix, keep: np.ndarray) -> int:

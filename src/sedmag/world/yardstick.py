@@ -33,7 +33,8 @@ from scipy.sparse.csgraph import minimum_spanning_tree
 from scipy.spatial import Delaunay, QhullError, Voronoi, cKDTree
 
 __all__ = ["PathBound", "covering_bound", "covering_radius", "emst_lengths",
-           "path_lower_bound", "spanning_tree_bound"]
+           "hole_covering_bound", "path_lower_bound", "spanning_tree_bound",
+           "union_area_lower"]
 
 #: Relative safety margin added to the computed covering radius: the Voronoi vertices and
 #: the edge crossings are floating-point points, so the distance evaluated at them may be
@@ -44,6 +45,9 @@ _DELTA_MARGIN = 1e-9
 #: and circumcentre (when Qhull cannot build it).
 _BRUTE_MAX = 120
 
+#: The most grid cells of the union-of-disks area (:func:`union_area_lower`).
+_MAX_CELLS = 2_000_000
+
 
 @dataclass(frozen=True)
 class PathBound:
@@ -51,8 +55,13 @@ class PathBound:
 
     Attributes
     ----------
-    lower_bound_m : the larger of ``covering_m`` and ``spanning_tree_m``.
-    covering_m : the covering bound (0 when the region is small for the range).
+    lower_bound_m : the largest of ``covering_m``, ``hole_covering_m`` and
+        ``spanning_tree_m``.
+    covering_m : the covering bound over the region (0 when the region is small for the
+        range).
+    hole_covering_m : the covering bound over the disks about the sensors
+        (:func:`hole_covering_bound`): stronger where the field has holes.
+    hole_radius_m : the disks' radius that gave ``hole_covering_m``.
     spanning_tree_m : the spanning-tree bound.
     covering_radius_m : ``delta``, the largest distance from a point of the region to its
         nearest sensor.
@@ -62,6 +71,8 @@ class PathBound:
 
     lower_bound_m: float
     covering_m: float
+    hole_covering_m: float
+    hole_radius_m: float
     spanning_tree_m: float
     covering_radius_m: float
     range_m: float
@@ -94,15 +105,15 @@ def _bisector(a: np.ndarray, b: np.ndarray, far: float) -> np.ndarray:
 
 
 def _voronoi_candidates(pts: np.ndarray, centre: np.ndarray,
-                        far: float) -> tuple[list[np.ndarray], np.ndarray]:
+                        far: float) -> tuple[np.ndarray, np.ndarray]:
     """The Voronoi diagram's edges as segments (rays cut at distance ``far``) and its
     vertices; ``far`` is at least the diameter of the points and the region together,
     ``centre`` a point among them. Any superset of them is as good (only points inside
     the region are kept, and the distance to the nearest sensor is evaluated there)."""
     if _collinear(pts):  # the cells are slabs between consecutive points on the line
         order = np.argsort(pts @ (pts[-1] - pts[0]))
-        return ([_bisector(pts[a], pts[b], far) for a, b in zip(order[:-1], order[1:],
-                                                                  strict=True)],
+        return (np.array([_bisector(pts[a], pts[b], far)
+                          for a, b in zip(order[:-1], order[1:], strict=True)]),
                 np.zeros((0, 2)))
     try:
         vor = Voronoi(pts)
@@ -111,23 +122,21 @@ def _voronoi_candidates(pts: np.ndarray, centre: np.ndarray,
             raise ValueError(f"covering_radius: Qhull cannot build the Voronoi diagram of "
                              f"these {len(pts)} nearly collinear sensors") from None
         i, j = np.triu_indices(len(pts), 1)
-        return [_bisector(pts[a], pts[b], far) for a, b in zip(i, j, strict=True)], \
+        return np.array([_bisector(pts[a], pts[b], far) for a, b in zip(i, j, strict=True)]), \
             _circumcentres(pts)
-    out = []
-    for (p, q), ridge in zip(vor.ridge_points, vor.ridge_vertices, strict=True):
-        ridge = np.asarray(ridge)
-        if np.all(ridge >= 0):
-            out.append(vor.vertices[ridge])
-            continue
-        # a ray from its finite vertex, perpendicular to p-q: both directions are kept
-        # (no test of which way the ray points can go wrong), long enough to cross the
-        # region from a vertex however far (nearly collinear sensors put it far out)
-        start = vor.vertices[ridge[ridge >= 0][0]]
-        t = pts[q] - pts[p]
-        n = np.array([-t[1], t[0]]) / np.linalg.norm(t)
-        reach = far + float(np.linalg.norm(start - centre))
-        out.append(np.array([start - reach * n, start + reach * n]))
-    return out, vor.vertices
+    rv = np.asarray(vor.ridge_vertices)
+    finite = (rv >= 0).all(axis=1)
+    segments = vor.vertices[rv[finite]]
+    # a ray from its finite vertex, perpendicular to p-q: both directions are kept (no
+    # test of which way the ray points can go wrong), long enough to cross the region
+    # from a vertex however far (nearly collinear sensors put it far out)
+    start = vor.vertices[rv[~finite].max(axis=1)]
+    rp = vor.ridge_points[~finite]
+    t = pts[rp[:, 1]] - pts[rp[:, 0]]
+    n = np.column_stack([-t[:, 1], t[:, 0]]) / np.linalg.norm(t, axis=1)[:, None]
+    reach = (far + np.linalg.norm(start - centre, axis=1))[:, None]
+    rays = np.stack([start - reach * n, start + reach * n], axis=1)
+    return np.concatenate([segments, rays]), vor.vertices
 
 
 def _circumcentres(pts: np.ndarray) -> np.ndarray:
@@ -171,8 +180,10 @@ def covering_radius(positions: np.ndarray, region: shapely.Geometry) -> float:
         hi = np.maximum(pts.max(axis=0), (maxx, maxy))
         far = 4.0 * float(np.hypot(*(hi - lo))) + 1.0
         lines, vertices = _voronoi_candidates(pts, (lo + hi) / 2.0, far)
-        crossings = shapely.intersection(shapely.linestrings(np.stack(lines)),
-                                         shapely.boundary(region))
+        boundary = shapely.boundary(region)
+        lines_g = shapely.linestrings(lines)
+        hit = shapely.STRtree(lines_g).query(boundary, predicate="intersects")
+        crossings = shapely.intersection(lines_g[hit], boundary)
         candidates.append(shapely.get_coordinates(crossings))
         candidates.append(vertices[shapely.intersects_xy(region, vertices[:, 0],
                                                          vertices[:, 1])])
@@ -198,6 +209,59 @@ def covering_bound(area_m2: float, range_m: float, delta_m: float, drones: int =
     return max(0.0, (float(area_m2) - drones * math.pi * rho * rho) / (2.0 * rho))
 
 
+def _delaunay_edges(simplices: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct edges (i < j) of a triangulation."""
+    e = np.sort(np.concatenate([simplices[:, [0, 1]], simplices[:, [1, 2]],
+                                simplices[:, [0, 2]]]), axis=1).astype(np.int64)
+    key = np.unique(e[:, 0] * n + e[:, 1])
+    return key // n, key % n
+
+
+def union_area_lower(positions: np.ndarray, radii: np.ndarray, *, cell_m: float,
+                     max_cells: int = _MAX_CELLS) -> np.ndarray:
+    """For each radius ``d`` of ``radii``, a lower bound on the area (m^2) of the union of
+    the disks of radius ``d`` about the sensors: the area of the grid cells (side
+    ``cell_m``, coarsened to at most ``max_cells`` cells) whose centre lies within ``d -
+    cell/sqrt(2)`` of a sensor, every point of which is within ``d`` of it. One KD-tree
+    query gives every radius at once."""
+    pts = _unique(positions)
+    radii = np.asarray(radii, dtype=float)
+    reach = float(radii.max())
+    lo, hi = pts.min(axis=0) - reach, pts.max(axis=0) + reach
+    h = max(float(cell_m), math.sqrt(float(np.prod(hi - lo)) / max_cells))
+    xs = np.arange(lo[0] + h / 2, hi[0], h)
+    ys = np.arange(lo[1] + h / 2, hi[1], h)
+    dist = np.empty(0)
+    tree = cKDTree(pts)
+    for y0 in range(0, len(ys), 512):  # rows in chunks: memory stays small
+        gx, gy = np.meshgrid(xs, ys[y0:y0 + 512])
+        d, _ = tree.query(np.column_stack([gx.ravel(), gy.ravel()]),
+                          distance_upper_bound=reach)
+        dist = np.concatenate([dist, d[np.isfinite(d)]])
+    dist.sort()
+    inside = radii - h * math.sqrt(0.5) * (1.0 + 1e-9)
+    return h * h * np.searchsorted(dist, inside, side="right")
+
+
+def hole_covering_bound(positions: np.ndarray, range_m: float, drones: int = 1, *,
+                        max_radius_m: float | None = None) -> tuple[float, float]:
+    """The covering bound over the sensors' own neighbourhood, for fields with holes:
+    ``max over d of (A_d - k pi (r + d)^2) / (2 (r + d))`` with ``A_d`` the area of the
+    union of the disks of radius ``d`` about the sensors (a lower bound of it,
+    :func:`union_area_lower`), over 64 radii up to ``max_radius_m`` (default ``3 r``).
+    Every point within ``d`` of a sensor is within ``r + d`` of the path, so each ``d``
+    gives a bound (the proof of :func:`covering_bound` with the union in place of the
+    region); no region is needed. Returns (bound, the best d), m."""
+    r = float(range_m)
+    top = 3.0 * r if max_radius_m is None else float(max_radius_m)
+    radii = np.linspace(top / 64, top, 64)
+    area = union_area_lower(positions, radii, cell_m=r / 32)
+    rho = r + radii
+    values = (area - drones * math.pi * rho * rho) / (2.0 * rho)
+    best = int(np.argmax(values))
+    return max(0.0, float(values[best])), float(radii[best])
+
+
 def emst_lengths(positions: np.ndarray) -> np.ndarray:
     """Edge lengths (m) of the Euclidean minimum spanning tree of the distinct points.
 
@@ -219,10 +283,7 @@ def emst_lengths(positions: np.ndarray) -> np.ndarray:
     except QhullError:  # pragma: no cover - only near-collinear inputs; the complete graph
         i, j = np.triu_indices(n, 1)
     else:
-        s = tri.simplices
-        edges = np.concatenate([s[:, [0, 1]], s[:, [1, 2]], s[:, [0, 2]]])
-        edges = np.unique(np.sort(edges, axis=1), axis=0)
-        i, j = edges[:, 0], edges[:, 1]
+        i, j = _delaunay_edges(tri.simplices, n)
     w = np.linalg.norm(pts[i] - pts[j], axis=1)
     tree = minimum_spanning_tree(coo_matrix((w, (i, j)), shape=(n, n)).tocsr())
     return np.asarray(tree.data, dtype=float)
@@ -275,10 +336,7 @@ def _rooted_tree(pts: np.ndarray, starts: np.ndarray, r: float) -> float:
         order = np.argsort(pts @ (pts[-1] - pts[0]))
         i, j = order[:-1], order[1:]
     else:
-        s = Delaunay(pts).simplices
-        edges = np.unique(np.sort(np.concatenate(
-            [s[:, [0, 1]], s[:, [1, 2]], s[:, [0, 2]]]), axis=1), axis=0)
-        i, j = edges[:, 0], edges[:, 1]
+        i, j = _delaunay_edges(Delaunay(pts).simplices, n)
     pair_w = np.maximum(0.0, np.linalg.norm(pts[i] - pts[j], axis=1) - 2.0 * r)
     d = np.sqrt(((pts[:, None, :] - starts[None, :, :]) ** 2).sum(axis=2)).min(axis=1)
     root_w = np.maximum(0.0, d - r)
@@ -293,12 +351,14 @@ def _rooted_tree(pts: np.ndarray, starts: np.ndarray, r: float) -> float:
 
 def path_lower_bound(positions: np.ndarray, region: shapely.Geometry,
                      starts: Sequence[tuple[float, float]], range_m: float) -> PathBound:
-    """The larger of the covering and the spanning-tree bound on the total length of
+    """The largest of the covering bounds and the spanning-tree bound on the total length of
     paths from ``starts`` (one per drone) that come within ``range_m`` of every sensor of
     ``positions`` (m); see the module notes and docs/bounds.md."""
     delta = covering_radius(positions, region)
     k = len(starts)
     cover = covering_bound(float(region.area), range_m, delta, k)
+    holes, radius = hole_covering_bound(positions, range_m, k)
     tree = spanning_tree_bound(positions, starts, range_m)
-    return PathBound(lower_bound_m=max(cover, tree), covering_m=cover, spanning_tree_m=tree,
+    return PathBound(lower_bound_m=max(cover, holes, tree), covering_m=cover,
+                     hole_covering_m=holes, hole_radius_m=radius, spanning_tree_m=tree,
                      covering_radius_m=delta, range_m=float(range_m), drones=k)
