@@ -151,7 +151,7 @@ def _real_world_setup(rw: dict[str, Any], deployment: str | None, region: _Verti
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
               help="The one seed of every random draw (an integer >= 0).")
 @scenario_options("deployment", "layout", "region_size", "region_text", "sigma_db",
-                  "altitude_m", "reception", "min_beacons", "planner_options")
+                  "altitude_m", "reception", "min_beacons", "planner_options", "oracle")
 @fault_options
 @click.option("--json", "json_path", type=click.Path(), default=None,
               help="Write the metrics JSON here.")
@@ -165,7 +165,7 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         deployment: str | None, layout: str, region_size: float | None,
         region_text: str | None, sigma_db: float,
         altitude_m: float, reception: str, min_beacons: int,
-        planner_options: tuple[str, ...],
+        planner_options: tuple[str, ...], oracle: bool,
         json_path: str | None, trace_path: str | None, plot_path: str | None,
         quiet: bool, beacon_loss: float, dead_sensors: float, drone_failure: str | None,
         battery_j: float | None, **real_world: Any) -> None:
@@ -213,7 +213,7 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
                           beacon_hover_s=real_world["beacon_hover_s"],
                           rotary_wing=RotaryWing(accel_mps2=real_world["accel_mps2"])),
         localization=LocalizationConfig(min_beacons=min_beacons), origin=origin,
-        **faults)
+        oracle=oracle, **faults)
     with _mission_progress(enabled=not quiet and _stderr_is_terminal()) as progress:
         result_box.append(run_mission(scenario, planner, seed=seed, progress=progress))
     write_outputs(outputs)  # everything is rendered before any file is written

@@ -119,7 +119,7 @@ def _sweep_figure(rows: list[dict[str, Any]], labels: list[str], x: str, path: s
 @scenario_options("drones", grid=True)
 @execution_options("workers", "scheduler")
 @scenario_options("sigma_db", "altitude_m", "reception", "min_beacons", "layout", "deployment",
-                  "region_size", "region_text", grid=True)
+                  "region_size", "region_text", "oracle", grid=True)
 @click.option("--store", "store_dir", type=click.Path(file_okay=False), default=None,
               help="Keep the results store here (resumable; default: a temporary one).")
 @click.option("--restart", is_flag=True, help="Discard a --store of another sweep.")
@@ -135,7 +135,8 @@ def sweep(planners_: tuple[str, ...], planner_options: tuple[str, ...],
           first_seed: int, drones: tuple[int, ...], workers: int,
           scheduler: str | None, sigma_db: tuple[float, ...], altitude_m: float,
           reception: str, min_beacons: tuple[int, ...], layout: str, deployment: str | None,
-          region_size: float | None, region_text: str | None, store_dir: str | None,
+          region_size: float | None, region_text: str | None, oracle: bool,
+          store_dir: str | None,
           restart: bool, rows_path: str | None, figure_path: str | None,
           quiet: bool, beacon_loss: float, dead_sensors: float, drone_failure: str | None,
           battery_j: float | None) -> None:
@@ -164,6 +165,8 @@ def sweep(planners_: tuple[str, ...], planner_options: tuple[str, ...],
         raise click.UsageError(f"--deployment {deployment}: no such file")
     scenario: dict[str, Any] = {"layout": layout, "altitude": altitude_m,
                                 "reception": reception}
+    if oracle:  # only when asked: the task ids of sweeps without it stay the same
+        scenario["oracle"] = True
     scenario.update(fault_scenario_keys(beacon_loss, dead_sensors, drone_failure, battery_j,
                                         min(drones or (1,))))
     if region_text is not None:

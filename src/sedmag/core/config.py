@@ -404,6 +404,9 @@ class Scenario:
     battery_j : each drone's energy budget, J, under the paper's energy model: a drone
         that could not fly home within it returns to its take-off point (``None``: no
         budget, and drones do not fly home, as in the paper).
+    oracle : also compute the reference path ``path_oracle_m`` from the true positions
+        (:mod:`sedmag.world.oracle`, docs/bounds.md; seconds per mission, so off by
+        default). It changes no draw and nothing a planner sees.
     """
 
     sensors: int = 240
@@ -421,6 +424,7 @@ class Scenario:
     dead_sensors: float = 0.0
     drone_failure: tuple[int, float] | None = None
     battery_j: float | None = None
+    oracle: bool = False
 
     limits: ClassVar[dict[str, Limit]] = {
         "beacon_loss": Interval(0, 1, closed="left", unit=""),

@@ -41,6 +41,7 @@ SCENARIO_KEYS: dict[str, tuple[type, ...]] = {
     "dead_sensors": (int, float),
     "drone_failure": (str,),
     "battery_j": (int, float),
+    "oracle": (bool,),
 }
 
 #: The store's columns, in order: (name, type, meaning). Types: ``str``, ``int``,
@@ -161,7 +162,7 @@ def check_scenario_options(options: Mapping[str, Any], where: str) -> None:
         if types is None:
             raise ConfigError(f"{where} {key}: unknown scenario option; use one of "
                               + ", ".join(SCENARIO_KEYS))
-        if isinstance(value, bool) or not isinstance(value, types):
+        if (isinstance(value, bool) and bool not in types) or not isinstance(value, types):
             raise ConfigError(f"{where} {key}: expected {_type_name(types)}, got {value!r}")
     build_scenario(options, where=where)  # value ranges: the config classes' own checks
 
@@ -169,7 +170,8 @@ def check_scenario_options(options: Mapping[str, Any], where: str) -> None:
 def _type_name(types: tuple[type, ...]) -> str:
     if float in types:
         return "a number"
-    return {int: "an integer", str: "a string", list: "a list"}[types[0]]
+    return {int: "an integer", str: "a string", list: "a list",
+            bool: "true or false"}[types[0]]
 
 
 def build_scenario(options: Mapping[str, Any], *, where: str = "scenario") -> Scenario:
@@ -217,7 +219,8 @@ def build_scenario(options: Mapping[str, Any], *, where: str = "scenario") -> Sc
             dead_sensors=float(options.get("dead_sensors", 0.0)),
             drone_failure=failure,
             battery_j=None if options.get("battery_j") is None
-            else float(options["battery_j"]))
+            else float(options["battery_j"]),
+            oracle=bool(options.get("oracle", False)))
     except ConfigError as exc:
         raise ConfigError(f"{where}: {exc}") from None
 

@@ -21,6 +21,7 @@ from sedmag.protocol import (
     Planner,
 )
 from sedmag.world.flight import DroneState, energy_spent_j
+from sedmag.world.oracle import oracle_path
 from sedmag.world.results import DroneStats, MissionResult, TraceRow, summarize_errors
 from sedmag.world.truth import World
 from sedmag.world.yardstick import path_lower_bound
@@ -52,6 +53,9 @@ def mission_result(scenario: Scenario, planner: Planner, seed: int, world: World
     r = scenario.radio.sensor_range_m
     path_bound = path_lower_bound(truth, deployment.region, starts, r) if truth.size else None
     oracle_m = None
+    if scenario.oracle and truth.size:
+        oracle_m = oracle_path(truth, starts, r, min_beacons=scenario.localization.min_beacons,
+                               seed=seed).length_m
     return MissionResult(
         planner=planner.name, sensors=n, drones=len(drones), seed=seed,
         localized_ratio=localized_ratio, failure_ratio=1.0 - localized_ratio,
