@@ -3,13 +3,16 @@
 
 A mission that localizes every sensor from beacons that reach a ground distance of at
 most ``r`` must fly a path (the union of its drones' ground tracks, each from its start)
-that comes within ``r`` of every sensor. Two bounds on the length ``L`` of any such path
-hold; :func:`path_lower_bound` takes the larger:
+that comes within ``r`` of every sensor. Three bounds on the length ``L`` of any such
+path hold; :func:`path_lower_bound` takes the largest:
 
 - the covering bound (:func:`covering_bound`): with ``delta`` the sensors' covering radius
   over the region (:func:`covering_radius`), the path's ``(r + delta)``-neighbourhood
   covers the region, so ``L >= (A - k pi (r + delta)^2) / (2 (r + delta))`` for ``k``
   drones (``k = 1``: one path);
+- the same over the union of the disks of radius ``d`` about the sensors, for the best
+  ``d`` (:func:`hole_covering_bound`): no region needed, and strong where the field has
+  holes (which make ``delta`` large);
 - the spanning-tree bound (:func:`spanning_tree_bound`): the points where the path first
   serves its sensors, in time order, are at least ``|s_a - s_b| - 2 r`` apart, so ``L >=
   max(0, d(start, S) - r) + sum over the edges e of the sensors' Euclidean minimum
