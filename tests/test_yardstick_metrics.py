@@ -17,7 +17,7 @@ from scipy.spatial import cKDTree, distance_matrix
 from sedmag import Scenario, get_planner, run_mission
 from sedmag.planners import planner_names
 from sedmag.protocol import MissionBrief
-from sedmag.world.yardstick import covering_bound, hole_covering_bound
+from sedmag.world.yardstick import covering_bound, hole_covering_bound, path_lower_bound
 
 PAPER = Scenario(sensors=480)  # 100 m x 100 m, density 0.048: the paper's densest field
 KEYS = ("path_lower_bound_m", "path_over_bound", "path_oracle_m", "rmse_over_crlb")
@@ -144,3 +144,19 @@ def test_a_planner_never_sees_the_bounds():
     assert {f.name for f in dataclasses.fields(MissionBrief)} == {
         "drone", "drone_count", "start", "region", "sector", "sensor_range_m", "max_range_m",
         "radio", "drone_config", "localization"}
+
+
+def test_the_bound_is_over_the_live_sensors_and_all_drones():
+    scenario = Scenario(sensors=120, drones=2, dead_sensors=0.3)
+    result = run_mission(scenario, get_planner("ssedmag-reduced"), seed=2)
+    assert result.faults is not None
+    dead = np.isin(result.ids, result.faults["dead_ids"])
+    assert 0 < dead.sum() < len(dead)
+    sectors = [shapely.Polygon(s) for s in result.sectors]
+    starts = [(c.x, c.y) for c in (p.centroid for p in sectors)]
+    want = path_lower_bound(result.true_positions[~dead], shapely.Polygon(result.region),
+                            starts, scenario.radio.sensor_range_m)
+    assert result.path_bound == want and want.drones == 2
+    every = path_lower_bound(result.true_positions, shapely.Polygon(result.region), starts,
+                             scenario.radio.sensor_range_m)
+    assert every != want  # the dead sensors would have counted
