@@ -31,6 +31,9 @@ def test_the_metrics_carry_the_bounds_and_their_ratios():
     assert m["path_over_bound"] == pytest.approx(m["path_length_m"] / m["path_lower_bound_m"])
     assert m["rmse_over_crlb"] == pytest.approx(m["rmse_m"] / m["crlb_rmse_m"])
     assert m["path_oracle_m"] is None  # only when asked (Scenario(oracle=True), --oracle)
+    lazy = run_mission(Scenario(sensors=40), get_planner("zcurve"), seed=3)
+    assert "path_bound" not in vars(lazy)  # nobody asked yet: a timing run does not pay
+    assert lazy.metrics()["path_lower_bound_m"] == vars(lazy)["path_bound"].lower_bound_m
     # no shadowing: the CRLB is 0, the ratio undefined
     exact = run_mission(Scenario(sensors=40, radio=dataclasses.replace(
         Scenario().radio, sigma_db=0.0)), get_planner("ssedmag-reduced"), seed=3).metrics()

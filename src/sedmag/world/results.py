@@ -7,6 +7,7 @@ everything else is a pure function of the scenario, the planner and the seed.
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import json
 import math
@@ -17,7 +18,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 
 from sedmag.core.version import __version__
-from sedmag.world.yardstick import PathBound
+from sedmag.world.yardstick import PathBound, path_lower_bound
 
 __all__ = [
     "DroneStats",
@@ -105,9 +106,11 @@ class MissionResult:
     sectors : each drone's sector (polygon vertices, m), where it started.
     crlb_m : (N,) each sensor's Cramer-Rao bound at its true position from the beacons it
         heard, m (infinite where fewer than enough beacons).
-    path_bound : the lower bounds on the path of any mission that localizes every (live)
-        sensor with beacons reaching at most the sensor range
-        (:mod:`sedmag.world.yardstick`, docs/bounds.md); the metrics' ``path_lower_bound_m``.
+    path_bound : (a property, computed on first use) the lower bounds on the path of any
+        mission that localizes every live sensor with beacons reaching at most the sensor
+        range (:mod:`sedmag.world.yardstick`, docs/bounds.md), from the live sensors
+        (``live``), the region (``bound_region``) and the drones' starts (``starts``); the
+        metrics' ``path_lower_bound_m``. None without those.
     path_oracle_m : the length of the reference path of :mod:`sedmag.world.oracle`, m,
         when the scenario asked for it (``oracle=True``), else None.
     faults : with any fault on (:mod:`sedmag.world.faults`), what the faults did and what was
@@ -148,8 +151,22 @@ class MissionResult:
     sectors: tuple[tuple[tuple[float, float], ...], ...] = field(default=(), repr=False)
     crlb_m: np.ndarray | None = field(repr=False, default=None)
     faults: dict[str, Any] | None = None
-    path_bound: PathBound | None = None
     path_oracle_m: float | None = None
+    bound_region: Any = field(default=None, repr=False)
+    starts: tuple[tuple[float, float], ...] = field(default=(), repr=False)
+    live: np.ndarray | None = field(default=None, repr=False)
+
+    @functools.cached_property
+    def path_bound(self) -> PathBound | None:
+        """The path's lower bounds (see the class notes); computed once, on first use, so
+        a mission whose metrics nobody reads (a timing run) does not pay for them."""
+        if self.bound_region is None or not self.starts:
+            return None
+        truth = self.true_positions if self.live is None else self.true_positions[self.live]
+        if truth.size == 0:
+            return None
+        return path_lower_bound(truth, self.bound_region, self.starts,
+                                float(self.scenario["sensor_range_m"]))
 
     def metrics(self) -> dict[str, Any]:
         """The metrics JSON object (SPEC section 7), JSON-safe (NaN becomes null)."""

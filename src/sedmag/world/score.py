@@ -24,7 +24,6 @@ from sedmag.world.flight import DroneState, energy_spent_j
 from sedmag.world.oracle import oracle_path
 from sedmag.world.results import DroneStats, MissionResult, TraceRow, summarize_errors
 from sedmag.world.truth import World
-from sedmag.world.yardstick import path_lower_bound
 
 
 def mission_result(scenario: Scenario, planner: Planner, seed: int, world: World,
@@ -47,11 +46,10 @@ def mission_result(scenario: Scenario, planner: Planner, seed: int, world: World
     planner_info: dict[str, Any] = info[0] if len(info) == 1 else {"drones": info}
     fault_facts = None if world.faults is None else _fault_facts(
         scenario, world, deployment, briefs, drones, received)
-    wall_s = time.perf_counter() - wall0  # the yardsticks below are not the mission's
+    wall_s = time.perf_counter() - wall0  # the yardsticks are not the mission's
     truth = deployment.positions[live]
-    starts = [b.start for b in briefs]
+    starts = tuple(b.start for b in briefs)
     r = scenario.radio.sensor_range_m
-    path_bound = path_lower_bound(truth, deployment.region, starts, r) if truth.size else None
     oracle_m = None
     if scenario.oracle and truth.size:
         oracle_m = oracle_path(truth, starts, r, min_beacons=scenario.localization.min_beacons,
@@ -74,7 +72,8 @@ def mission_result(scenario: Scenario, planner: Planner, seed: int, world: World
         localized=world.localized.copy(), beacons_received=received,
         links=world.true_links, region=vertices(deployment.region), trace=tuple(trace),
         sectors=tuple(b.sector for b in briefs), crlb_m=bound, faults=fault_facts,
-        path_bound=path_bound, path_oracle_m=oracle_m)
+        path_oracle_m=oracle_m, bound_region=deployment.region, starts=starts,
+        live=live.copy())
 
 
 def _components(links: csr_matrix, keep: np.ndarray) -> int:
