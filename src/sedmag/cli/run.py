@@ -179,7 +179,8 @@ def _real_world_setup(rw: dict[str, Any], deployment: str | None, region: _Verti
               help="The one seed of every random draw (an integer >= 0).")
 @scenario_options("deployment", "layout", "region_size", "region_text", "sigma_db",
                   "altitude_m", "radio_preset", "tx_power_dbm", "sensitivity_dbm",
-                  "exponent", "speed_mps", "reception", "min_beacons", "planner_options")
+                  "exponent", "speed_mps", "reception", "min_beacons", "planner_options",
+                  "oracle")
 @fault_options
 @click.option("--json", "json_path", type=click.Path(), default=None,
               help="Write the metrics JSON here.")
@@ -196,7 +197,7 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         altitude_m: float, radio_preset: str, tx_power_dbm: float | None,
         sensitivity_dbm: float | None, exponent: float | None, speed_mps: float,
         reception: str, min_beacons: int,
-        planner_options: tuple[str, ...],
+        planner_options: tuple[str, ...], oracle: bool,
         json_path: str | None, trace_path: str | None, plot_path: str | None,
         quiet: bool, beacon_loss: float, dead_sensors: float, drone_failure: str | None,
         battery_j: float | None, config_path: str | None, print_config: bool,
@@ -252,7 +253,7 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
                           beacon_hover_s=real_world["beacon_hover_s"],
                           rotary_wing=RotaryWing(accel_mps2=real_world["accel_mps2"])),
         localization=LocalizationConfig(min_beacons=min_beacons), origin=origin,
-        **faults)
+        oracle=oracle, **faults)
     with _mission_progress(enabled=not quiet and _stderr_is_terminal()) as progress:
         result_box.append(run_mission(scenario, planner, seed=seed, progress=progress))
     late = _real_world_outputs(real_world, origin, result())

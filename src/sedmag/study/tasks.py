@@ -41,6 +41,7 @@ SCENARIO_KEYS: dict[str, tuple[type, ...]] = {
     "dead_sensors": (int, float),
     "drone_failure": (str,),
     "battery_j": (int, float),
+    "oracle": (bool,),
 }
 
 #: The store's columns, in order: (name, type, meaning). Types: ``str``, ``int``,
@@ -75,6 +76,10 @@ ROW_SCHEMA: tuple[tuple[str, str, str], ...] = (
     ("path_length_m", "float", "total path length L, m"),
     ("energy_j", "float", "total energy (paper eq. 13), J"),
     ("latency_s", "float", "mission latency, max over drones (paper eq. 2), s"),
+    ("path_lower_bound_m", "float", "lower bound on a complete mission's path, m (docs/bounds.md)"),
+    ("path_over_bound", "float", "path_length_m / path_lower_bound_m"),
+    ("path_oracle_m", "float", "reference path from the true positions, m; null without oracle"),
+    ("rmse_over_crlb", "float", "rmse_m / crlb_rmse_m"),
     ("planner_info", "str", "JSON: what the planner reported"),
     ("sedmag_version", "str", "version of the sedmag package that ran the mission"),
     ("git_commit", "str", "git commit of the source tree, when available"),
@@ -166,7 +171,7 @@ def check_scenario_options(options: Mapping[str, Any], where: str) -> None:
         if types is None:
             raise ConfigError(f"{where} {key}: unknown scenario option; use one of "
                               + ", ".join(SCENARIO_KEYS))
-        if isinstance(value, bool) or not isinstance(value, types):
+        if (isinstance(value, bool) and bool not in types) or not isinstance(value, types):
             raise ConfigError(f"{where} {key}: expected {_type_name(types)}, got {value!r}")
     build_scenario(options, where=where)  # value ranges: the config classes' own checks
 
@@ -174,7 +179,8 @@ def check_scenario_options(options: Mapping[str, Any], where: str) -> None:
 def _type_name(types: tuple[type, ...]) -> str:
     if float in types:
         return "a number"
-    return {int: "an integer", str: "a string", list: "a list"}[types[0]]
+    return {int: "an integer", str: "a string", list: "a list",
+            bool: "true or false"}[types[0]]
 
 
 def build_scenario(options: Mapping[str, Any], *, where: str = "scenario") -> Scenario:
@@ -225,7 +231,8 @@ def build_scenario(options: Mapping[str, Any], *, where: str = "scenario") -> Sc
             dead_sensors=float(options.get("dead_sensors", 0.0)),
             drone_failure=failure,
             battery_j=None if options.get("battery_j") is None
-            else float(options["battery_j"]))
+            else float(options["battery_j"]),
+            oracle=bool(options.get("oracle", False)))
     except ConfigError as exc:
         raise ConfigError(f"{where}: {exc}") from None
 
@@ -262,7 +269,8 @@ def run_task(task: MissionTask) -> dict[str, Any]:
     }
     for name in ("localized_ratio", "failure_ratio", "rmse_m", "mean_error_m", "max_error_m",
                  "crlb_rmse_m", "beacons_per_sensor", "beacon_points", "path_length_m",
-                 "energy_j", "latency_s", "planning_time_s", "wall_time_s"):
+                 "energy_j", "latency_s", "path_lower_bound_m", "path_over_bound",
+                 "path_oracle_m", "rmse_over_crlb", "planning_time_s", "wall_time_s"):
         row[name] = m[name]
     row["per_drone"] = canonical_json(m["per_drone"])
     return {name: row[name] for name, _, _ in ROW_SCHEMA}
