@@ -93,10 +93,11 @@ def test_a_figure_name_gives_its_format(name, magic):
 
 
 def _points(values_a, values_b):
+    """Each list of values repeated to 12 seeds (MIN_N is 10)."""
     out = {}
     for label, values in (("A", values_a), ("B", values_b)):
-        out[label] = [Point(label, float(x), mean_interval(list(v)), dict(enumerate(v)))
-                      for x, v in values.items()]
+        out[label] = [Point(label, float(x), mean_interval(list(v) * 4),
+                            dict(enumerate(list(v) * 4))) for x, v in values.items()]
     return out
 
 
@@ -108,8 +109,8 @@ def test_claim_verdicts_are_computed_from_the_data():
                           "x").verdict.startswith("differs")
     noisy = _points({1: [1.0, 3.0, 0.5]}, {1: [2.0, 1.0, 2.0]})
     assert evaluate_claim("A below B", below, noisy, "x").verdict.startswith("inconclusive")
-    at_most = {"kind": "at_most", "series": ["A"], "value": 1.05}
-    assert evaluate_claim("A <= 1.05", at_most, lower, "x").verdict == "holds"
+    at_most = {"kind": "at_most", "series": ["A"], "value": 1.1}
+    assert evaluate_claim("A <= 1.1", at_most, lower, "x").verdict == "holds"
     assert evaluate_claim("A <= 0.5", {**at_most, "value": 0.5}, lower,
                           "x").verdict.startswith("differs")
     rel = {"kind": "relative_below", "series": ["A"], "than": "B", "low": 0.4, "high": 0.6}

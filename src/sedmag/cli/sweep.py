@@ -141,7 +141,8 @@ def sweep(planners_: tuple[str, ...], planner_options: tuple[str, ...],
           battery_j: float | None) -> None:
     """Monte Carlo sweep over planners x sensor counts (or density) x seeds, and any
     repeated --drones / --sigma / --min-beacons; prints a markdown table of means with
-    Student-t 95 % intervals (Clopper-Pearson for the failure ratio)."""
+    95 % intervals (percentile bootstrap for non-negative metrics, Clopper-Pearson for the
+    failure ratio; sedmag.study.stats)."""
     rendered: dict[str, str | bytes] = {}
 
     def content(option: str) -> Callable[[], str | bytes]:

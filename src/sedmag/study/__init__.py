@@ -5,7 +5,7 @@
 - :mod:`~sedmag.study.store`: the resumable results store (JSON lines + Parquet)
 - :mod:`~sedmag.study.executors`: this process, local processes, Dask
 - :mod:`~sedmag.study.runner`: run the missing missions of a study into its store
-- :mod:`~sedmag.study.stats`: Student-t, Clopper-Pearson, paired comparisons
+- :mod:`~sedmag.study.stats`: bootstrap, Student-t, Clopper-Pearson, paired comparisons
 - :mod:`~sedmag.study.aggregate`, :mod:`~sedmag.study.claims`,
   :mod:`~sedmag.study.figures`, :mod:`~sedmag.study.report`: from rows to the report
 """

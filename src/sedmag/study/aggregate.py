@@ -10,13 +10,27 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from sedmag.study.spec import FigureSpec
-from sedmag.study.stats import Interval, mean_interval, proportion_interval
+import numpy as np
 
-__all__ = ["Point", "RATIO_METRICS", "figure_points", "group_rows", "point_interval"]
+from sedmag.study.spec import FigureSpec
+from sedmag.study.stats import (
+    BOOTSTRAP_SEED,
+    Interval,
+    bootstrap_mean_interval,
+    mean_interval,
+    proportion_interval,
+)
+
+__all__ = ["NONNEGATIVE_METRICS", "Point", "RATIO_METRICS", "figure_points", "group_rows",
+           "point_interval"]
 
 #: Metrics that are ratios of sensor counts: pooled counts and Clopper-Pearson intervals.
 RATIO_METRICS = ("failure_ratio", "localized_ratio")
+#: Metrics that cannot be negative: percentile bootstrap intervals of the mean, which
+#: stay within the observed values (a t-interval goes below zero at small n).
+NONNEGATIVE_METRICS = ("rmse_m", "mean_error_m", "max_error_m", "crlb_rmse_m",
+                       "beacons_per_sensor", "beacon_points", "path_length_m", "energy_j",
+                       "latency_s")
 
 
 @dataclass(frozen=True)
@@ -39,6 +53,9 @@ def point_interval(rows: Sequence[Mapping[str, Any]], metric: str) -> Interval:
         total = sum(int(r["sensors"]) for r in rows)
         k = failed if metric == "failure_ratio" else total - failed
         return proportion_interval(k, total)
+    if metric in NONNEGATIVE_METRICS:  # a fresh generator per point
+        return bootstrap_mean_interval([r[metric] for r in rows],
+                                       np.random.default_rng(BOOTSTRAP_SEED))
     return mean_interval([r[metric] for r in rows])
 
 

@@ -1,20 +1,34 @@
-"""The paper's claims as computed verdicts.
+"""The paper's claims as computed verdicts, read from intervals.
 
 A claim's ``check`` (in the study file) is a table with a ``kind``:
 
-``at_most``  {series = [...], value}: every point's estimate <= value (e.g. "0 % failure").
-``between``  {series = [...], low, high}: every point's estimate within [low, high].
+``at_most``  {series = [...], value}: every point's value <= ``value`` (e.g. "0 % failure").
+``between``  {series = [...], low, high}: every point's value within [low, high].
 ``below`` / ``above``  {series = [...], than}: at every x, the paired difference
-             (same fields and seeds) of each series minus ``than`` has its 95 % interval
-             below (above) zero.
+             (same fields and seeds) of each series minus ``than`` is below (above) zero.
 ``relative_below``  {series = [...], than, low, high}: at every x, ``1 - mean_a / mean_b``
              over the paired seeds lies within [low, high] (e.g. "7.2 % to 21.7 % lower").
-``increasing``  {series = [...]}: the estimate at the largest x exceeds the one at the
-             smallest x and their intervals do not overlap.
+``increasing``  {series = [...]}: the value at the largest x exceeds the one at the
+             smallest x.
 
-Verdicts: ``holds``, ``differs`` (with where and by how much), ``inconclusive`` (the
-direction agrees but the interval does not exclude the other side), or ``not checked
-automatically`` for a claim without a check (e.g. "flat in density").
+``at_most``, ``between`` and ``relative_below`` take an optional ``tolerance`` (default 0):
+the precision the paper states its number at, which widens the claimed range on both
+sides ("2.5 % to 2.7 %", stated to 0.1 %, is read as [2.45 %, 2.75 %] with
+``tolerance = 0.0005``). Without it a claim of exactly "0 %" could never hold: no finite
+sample has a zero-width interval.
+
+Verdicts, per point, from the point's 95 % interval (:mod:`sedmag.study.stats`):
+
+- ``holds``: the interval lies within the claimed range (one-sided claims: on the claimed
+  side; sign claims: the paired-difference interval excludes zero on the claimed side;
+  ``increasing``: the last point's interval lies above the first's);
+- ``differs``: the interval lies wholly outside the claimed range (no overlap);
+- ``inconclusive``: anything else (the interval overlaps the range's edge), and every
+  point with fewer than :data:`~sedmag.study.stats.MIN_N` missions (paired seeds).
+
+A claim over several points and series holds when every point holds, differs when any
+point differs (the first three are named), and is inconclusive otherwise. A claim
+without a check (e.g. "flat in density") is ``not checked automatically``.
 """
 
 from __future__ import annotations
@@ -24,16 +38,29 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from sedmag.core.errors import ConfigError
 from sedmag.study.aggregate import Point
-from sedmag.study.stats import paired_comparison
+from sedmag.study.stats import (
+    BOOTSTRAP_SEED,
+    MIN_N,
+    Interval,
+    paired_comparison,
+    relative_interval,
+)
 
-__all__ = ["ClaimResult", "KINDS", "check_claim_spec", "evaluate_claim"]
+__all__ = ["ClaimResult", "KINDS", "OPTIONAL", "check_claim_spec", "evaluate_claim",
+           "range_verdict", "sign_verdict"]
 
 #: Check kinds and their required keys (besides ``kind`` and ``series``).
 KINDS: dict[str, tuple[str, ...]] = {
     "at_most": ("value",), "between": ("low", "high"), "below": ("than",),
     "above": ("than",), "relative_below": ("than", "low", "high"), "increasing": (),
+}
+#: Optional keys per kind.
+OPTIONAL: dict[str, tuple[str, ...]] = {
+    "at_most": ("tolerance",), "between": ("tolerance",), "relative_below": ("tolerance",),
 }
 
 NOT_CHECKED = "not checked automatically"
@@ -56,7 +83,7 @@ def check_claim_spec(check: Any, labels: Sequence[str], where: str) -> None:
     kind = check.get("kind")
     if kind not in KINDS:
         raise ConfigError(f"{where} check kind: {kind!r} is not one of " + ", ".join(KINDS))
-    allowed = {"kind", "series", *KINDS[kind]}
+    allowed = {"kind", "series", *KINDS[kind], *OPTIONAL.get(kind, ())}
     for k in check:
         if k not in allowed:
             raise ConfigError(f"{where} check {k}: not a key of kind {kind!r} (use "
@@ -69,14 +96,57 @@ def check_claim_spec(check: Any, labels: Sequence[str], where: str) -> None:
         raise ConfigError(f"{where} check series: {series!r} must list series labels")
     if "than" in check and check["than"] not in labels:
         raise ConfigError(f"{where} check than: {check['than']!r} is not a series label")
-    for k in ("value", "low", "high"):
+    for k in ("value", "low", "high", "tolerance"):
         if k in check and (isinstance(check[k], bool)
-                           or not isinstance(check[k], (int, float))):
+                           or not isinstance(check[k], (int, float))
+                           or not math.isfinite(check[k])):
             raise ConfigError(f"{where} check {k}: expected a number")
+    if check.get("tolerance", 0) < 0:
+        raise ConfigError(f"{where} check tolerance: expected a number >= 0")
 
 
 def _fmt(v: float) -> str:
     return "n/a" if not math.isfinite(v) else f"{v:.4g}"
+
+
+def _iv(iv: Interval) -> str:
+    return f"{_fmt(iv.estimate)} [{_fmt(iv.low)}, {_fmt(iv.high)}]"
+
+
+def _usable(iv: Interval, n: int) -> str | None:
+    """Why no verdict but inconclusive can be read from ``iv`` (None: it can)."""
+    if n < MIN_N:
+        return f"n = {n} < {MIN_N}"
+    if not (math.isfinite(iv.low) and math.isfinite(iv.high)):
+        return "no interval"
+    return None
+
+
+def range_verdict(iv: Interval, low: float, high: float, n: int) -> str:
+    """``holds`` when ``[iv.low, iv.high]`` lies within the closed range ``[low, high]``
+    (either end may be infinite), ``differs`` when the two do not overlap,
+    ``inconclusive`` otherwise or when ``n < MIN_N``."""
+    if _usable(iv, n) is not None:
+        return "inconclusive"
+    if low <= iv.low and iv.high <= high:
+        return "holds"
+    if iv.high < low or iv.low > high:
+        return "differs"
+    return "inconclusive"
+
+
+def sign_verdict(iv: Interval, sign: int, n: int) -> str:
+    """For a claimed sign (-1: below zero, +1: above): ``holds`` when the interval lies
+    strictly on that side of zero, ``differs`` when it lies on the other side (zero
+    included), ``inconclusive`` when it straddles zero or ``n < MIN_N``."""
+    if _usable(iv, n) is not None:
+        return "inconclusive"
+    ends = (sign * iv.low, sign * iv.high)
+    if min(ends) > 0:
+        return "holds"
+    if max(ends) <= 0:
+        return "differs"
+    return "inconclusive"
 
 
 def evaluate_claim(text: str, check: Mapping[str, Any] | None,
@@ -96,36 +166,55 @@ def evaluate_claim(text: str, check: Mapping[str, Any] | None,
     return _paired(text, check, series, points, x_name)
 
 
+def _range_text(low: float, high: float) -> str:
+    if math.isinf(low):
+        return f"<= {_fmt(high)}"
+    return f"[{_fmt(low)}, {_fmt(high)}]"
+
+
+def _note(verdict: str, where: str, iv: Interval, n: int, claimed: str) -> str:
+    why = _usable(iv, n)
+    if why is not None:
+        return f"inconclusive: {where}: {why}"
+    rel = {"differs": "outside", "inconclusive": "overlaps the edge of"}[verdict]
+    return f"{verdict}: {where} is {_iv(iv)}, {rel} {claimed}"
+
+
 def _bounds(text: str, check: Mapping[str, Any], series: list[str],
             points: Mapping[str, Sequence[Point]], x_name: str) -> ClaimResult:
-    low = float(check.get("low", -math.inf))
-    high = float(check.get("value", check.get("high", math.inf)))
-    parts, bad = [], []
+    tol = float(check.get("tolerance", 0.0))
+    low = float(check.get("low", -math.inf)) - tol
+    high = float(check.get("value", check.get("high", math.inf))) + tol
+    parts, verdicts = [], []
     for s in series:
         est = [p.interval.estimate for p in points[s]]
         parts.append(f"{s}: {_fmt(min(est))} to {_fmt(max(est))}")
         for p in points[s]:
-            if not low <= p.interval.estimate <= high:
-                bad.append(f"{s} at {x_name} = {p.x:.4g} is {_fmt(p.interval.estimate)}")
-    ours = "; ".join(parts)
-    if not bad:
-        return ClaimResult(text, ours, "holds")
-    return ClaimResult(text, ours, "differs: " + "; ".join(bad[:3])
-                       + (f" (and {len(bad) - 3} more)" if len(bad) > 3 else ""))
+            n = len(p.values)
+            v = range_verdict(p.interval, low, high, n)
+            if v != "holds":
+                verdicts.append(_note(v, f"{s} at {x_name} = {p.x:.4g}", p.interval, n,
+                                      _range_text(low, high)))
+    return ClaimResult(text, "; ".join(parts), _worst(verdicts))
 
 
 def _increasing(text: str, series: list[str],
                 points: Mapping[str, Sequence[Point]]) -> ClaimResult:
     verdicts, parts = [], []
     for s in series:
-        first, last = points[s][0].interval, points[s][-1].interval
-        parts.append(f"{s}: {_fmt(first.estimate)} to {_fmt(last.estimate)}")
-        if last.estimate <= first.estimate:
-            verdicts.append(f"differs: {s} does not grow")
-        elif not last.low > first.high:
-            verdicts.append(f"inconclusive: {s}'s end-point intervals overlap")
-    ours = "; ".join(parts)
-    return ClaimResult(text, ours, _worst(verdicts))
+        first, last = points[s][0], points[s][-1]
+        a, b = first.interval, last.interval
+        parts.append(f"{s}: {_fmt(a.estimate)} to {_fmt(b.estimate)}")
+        n = min(len(first.values), len(last.values))
+        why = _usable(a, n) or _usable(b, n)
+        if why is not None:
+            verdicts.append(f"inconclusive: {s}: {why}")
+        elif b.high < a.low:
+            verdicts.append(f"differs: {s} falls, {_iv(a)} to {_iv(b)}")
+        elif not b.low > a.high:
+            verdicts.append(f"inconclusive: {s}'s end-point intervals overlap, "
+                            f"{_iv(a)} and {_iv(b)}")
+    return ClaimResult(text, "; ".join(parts), _worst(verdicts))
 
 
 def _worst(verdicts: list[str]) -> str:
@@ -153,14 +242,25 @@ def _paired(text: str, check: Mapping[str, Any], series: list[str],
             rel.append(-cmp.relative)
             where = f"{s} vs {than} at {x_name} = {p.x:.4g}"
             if kind == "relative_below":
-                if not check["low"] <= -cmp.relative <= check["high"]:
-                    verdicts.append(f"differs: {where} is {100 * -cmp.relative:.1f} % lower")
+                r = relative_interval(p.values, b.values,
+                                      np.random.default_rng(BOOTSTRAP_SEED))
+                gain = Interval(-r.estimate, -r.high, -r.low, r.n, r.method)
+                tol = float(check.get("tolerance", 0.0))
+                low, high = check["low"] - tol, check["high"] + tol
+                v = range_verdict(gain, low, high, gain.n)
+                if v != "holds":
+                    verdicts.append(_note(v, f"{where}, 1 - a/b", gain, gain.n,
+                                          _range_text(low, high)))
                 continue
             sign = -1 if kind == "below" else 1
-            if not math.isfinite(d.estimate) or sign * d.estimate <= 0:
-                verdicts.append(f"differs: {where}, mean difference {_fmt(d.estimate)}")
-            elif not (sign * d.low > 0 and sign * d.high > 0):
-                verdicts.append(f"inconclusive: {where}, interval includes 0")
+            v = sign_verdict(d, sign, d.n)
+            if v != "holds":
+                side = "below" if sign < 0 else "above"
+                why = _usable(d, d.n)
+                verdicts.append(f"inconclusive: {where}: {why}" if why else
+                                f"{v}: {where}, difference {_iv(d)} "
+                                + ("not " if v == "differs" else "includes 0, not all ")
+                                + f"{side} 0")
         if rel:
             parts.append(f"{s} relative to {than}: {-100 * max(rel):+.1f} % to "
                          f"{-100 * min(rel):+.1f} %")

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from sedmag.io.commit import commit_files
-from sedmag.study.aggregate import RATIO_METRICS, Point, figure_points
+from sedmag.study.aggregate import NONNEGATIVE_METRICS, RATIO_METRICS, Point, figure_points
 from sedmag.study.claims import evaluate_claim
 from sedmag.study.figures import AXIS_LABELS, PERCENT_METRICS, figure_bytes
 from sedmag.study.spec import FigureSpec, Study
@@ -92,7 +92,8 @@ def figure_markdown(study: Study, fig: FigureSpec, rows: Sequence[Mapping[str, A
     points = figure_points(rows, fig)
     n = sorted({len(p.values) for pts in points.values() for p in pts})
     method = ("Clopper-Pearson 95 % intervals of the pooled sensor count"
-              if fig.y in RATIO_METRICS else "Student-t 95 % intervals")
+              if fig.y in RATIO_METRICS else "95 % percentile bootstrap intervals"
+              if fig.y in NONNEGATIVE_METRICS else "Student-t 95 % intervals")
     where = "".join(f", {AXIS_LABELS.get(k, k)} = {v:g}" for k, v in fig.where.items())
     heading = f"## {fig.paper + ': ' if fig.paper else ''}{fig.title}"
     what = ("the pooled ratio over the point's missions" if fig.y in RATIO_METRICS

@@ -80,9 +80,10 @@ def run_sweep(tasks: Sequence[MissionTask], *, workers: int = 2,
 
 def summarize(rows: Sequence[Mapping[str, Any]],
               metrics: Sequence[str] = tuple(SUMMARY_METRICS)) -> list[dict[str, Any]]:
-    """Mean (pooled ratio for failure) and 95 % interval half-width (Student-t;
-    Clopper-Pearson for ratios, whose interval is not symmetric: ``_low``/``_high``
-    give its ends) of ``metrics`` per (planner, sensors) group."""
+    """Mean (pooled ratio for failure) and 95 % interval half-width (percentile bootstrap
+    for non-negative metrics, Student-t for others, Clopper-Pearson for ratios: the
+    interval need not be symmetric, ``_low``/``_high`` give its ends) of ``metrics`` per
+    (planner, sensors) group."""
     out = []
     for (planner, sensors), group in group_rows(rows, ["planner", "sensors"]).items():
         entry: dict[str, Any] = {"planner": planner, "sensors": sensors, "runs": len(group),
