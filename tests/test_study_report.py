@@ -1,19 +1,22 @@
 """`sedmag reproduce quick` end to end (CI runs it), and the report's parts."""
 
 import json
+import re
 import subprocess
 import sys
 
+import numpy as np
 import pandas as pd
 import pytest
+from scipy import stats
 
 from sedmag.study import load_study
 from sedmag.study.aggregate import Point
 from sedmag.study.claims import evaluate_claim
 from sedmag.study.figures import figure_bytes
 from sedmag.study.files import study_path
-from sedmag.study.report import REPORT_SECTIONS
-from sedmag.study.stats import mean_interval
+from sedmag.study.report import REPORT_SECTIONS, figure_markdown
+from sedmag.study.stats import BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, mean_interval
 from sedmag.study.tasks import ROW_SCHEMA
 
 
@@ -31,6 +34,7 @@ def test_quick_reproduction_writes_every_section(quick_report):
     out, proc = quick_report
     study = load_study("quick")
     text = (out / "report.md").read_text()
+    stored = pd.read_parquet(out / "store" / "missions.parquet")
     assert text.startswith(f"# {study.title}")
     for heading in REPORT_SECTIONS:
         assert heading in text
@@ -44,7 +48,9 @@ def test_quick_reproduction_writes_every_section(quick_report):
         for claim in fig.claims:
             line = next(x for x in section.splitlines() if x.startswith(f"| {claim.text} |"))
             verdict = line.rstrip(" |").rsplit("| ", 1)[1]
-            assert verdict.split(":")[0] in ("holds", "differs", "inconclusive")
+            assert verdict.split(":")[0] == _rule(claim.check, stored, fig), claim.text
+            assert "n = 3 < 10" in verdict  # 3 seeds: below MIN_N, whatever the interval
+        _assert_table_is_the_stored_rows(section, fig, stored)
         for label in fig.series:
             assert label in section.split("### Our table")[1].split("###")[0]
         assert (out / "figures" / f"{fig.id}.png").read_bytes()[:4] == b"\x89PNG"
@@ -52,6 +58,97 @@ def test_quick_reproduction_writes_every_section(quick_report):
     assert "### Paired comparisons" in text
     assert b"<svg" in (out / "figures" / "energy.svg").read_bytes()[:400]  # file = .svg
     assert "24 of 24 missions" in proc.stdout and "missions/s" in proc.stdout
+
+
+def _stored_points(df, fig):
+    """(series, x) -> the values of fig.y per seed, and the pooled counts, from the store."""
+    df = df[df["series"].isin(fig.series)]
+    return {(s, float(x)): g.sort_values("seed") for (s, x), g in df.groupby(["series", fig.x])}
+
+
+def _stored_interval(g, y):
+    """The interval of one point, computed here from the stored rows (not by sedmag)."""
+    if y == "failure_ratio":
+        k, n = int(g["unlocalized"].sum()), int(g["sensors"].sum())
+        ci = stats.binomtest(k, n).proportion_ci(method="exact")
+        return k / n, ci.low, ci.high
+    v = np.sort(g[y].to_numpy(dtype=float))  # the documented resampling: sorted values
+    means = v[np.random.default_rng(BOOTSTRAP_SEED).integers(
+        0, v.size, size=(BOOTSTRAP_RESAMPLES, v.size))].mean(axis=1)
+    return v.mean(), *np.quantile(means, [0.025, 0.975])
+
+
+def _rule(check, df, fig):
+    """The verdict word of the documented rule (docs/studies.md, "Verdicts") applied to the
+    intervals of the stored rows: within -> holds, no overlap -> differs, else (or n < 10)
+    inconclusive; sign claims on the paired-difference Student-t interval."""
+    pts, words = _stored_points(df, fig), []
+    for s in check["series"]:
+        for (label, x), g in pts.items():
+            if label != s:
+                continue
+            if len(g) < 10:
+                words.append("inconclusive")
+                continue
+            if check["kind"] in ("at_most", "between"):
+                tol = check.get("tolerance", 0)
+                low = check.get("low", -np.inf) - tol
+                high = check.get("value", check.get("high", np.inf)) + tol
+                _, lo, hi = _stored_interval(g, fig.y)
+                words.append("holds" if low <= lo and hi <= high else
+                             "differs" if hi < low or lo > high else "inconclusive")
+            else:
+                b = pts[(check["than"], x)].set_index("seed")[fig.y]
+                d = (g.set_index("seed")[fig.y] - b).dropna().to_numpy()
+                half = stats.t.ppf(0.975, d.size - 1) * d.std(ddof=1) / np.sqrt(d.size)
+                lo, hi = sorted(-(d.mean() + e) for e in (-half, half)) \
+                    if check["kind"] == "below" else (d.mean() - half, d.mean() + half)
+                words.append("holds" if lo > 0 else "differs" if hi <= 0 else "inconclusive")
+    for word in ("differs", "inconclusive"):
+        if word in words:
+            return word
+    return "holds"
+
+
+def _assert_table_is_the_stored_rows(section, fig, df):
+    """Every cell of "Our table" is the mean (pooled ratio) and interval of the stored rows
+    at the precision printed."""
+    lines = [x for x in section.split("### Our table")[1].split("###")[0].splitlines()
+             if x.startswith("| ") and not x.startswith("|---")]
+    labels = [c.strip() for c in lines[0].strip("|").split("|")][1:]
+    scale = 100.0 if fig.y in ("failure_ratio", "localized_ratio") else 1.0
+    pts, checked = _stored_points(df, fig), 0
+    for line in lines[1:]:
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        for label, cell in zip(labels, cells[1:], strict=True):
+            printed = [float(t) for t in re.findall(r"-?\d+\.\d+", cell)]
+            expected = [scale * v for v in _stored_interval(pts[(label, float(cells[0]))],
+                                                          fig.y)]
+            digits = len(re.search(r"\.(\d+)", cell).group(1))
+            assert printed == pytest.approx(expected, abs=0.51 * 10 ** -digits), (label, cell)
+            checked += 1
+    assert checked == len(pts) > 0
+
+
+def test_verdicts_follow_the_rule_on_the_stored_intervals_at_n_of_12(quick_report):
+    """The stored rows under four seed offsets each (n = 12 >= MIN_N): the verdicts are the
+    documented rule's, and they are not all inconclusive."""
+    out, _ = quick_report
+    study = load_study("quick")
+    df = pd.read_parquet(out / "store" / "missions.parquet")
+    big = pd.concat([df.assign(seed=df["seed"] + 100 * k) for k in range(4)],
+                    ignore_index=True)
+    rows = big.to_dict("records")
+    seen = set()
+    for fig in study.figures:
+        section = figure_markdown(study, fig, rows, "f.png")
+        for claim in fig.claims:
+            line = next(x for x in section.splitlines() if x.startswith(f"| {claim.text} |"))
+            verdict = line.rstrip(" |").rsplit("| ", 1)[1].split(":")[0]
+            assert verdict == _rule(claim.check, big, fig), claim.text
+            seen.add(verdict)
+        _assert_table_is_the_stored_rows(section, fig, big)
+    assert len(seen) >= 2, seen
 
 
 def test_quick_store_opens_in_pandas_with_the_schema(quick_report):
