@@ -44,7 +44,10 @@ def test_quick_reproduction_writes_every_section(quick_report):
         section = text.split(f"## {fig.paper}: {fig.title}")[1].split("\n## ")[0]
         assert "### Our table" in section and "### The paper's claim and ours" in section
         assert f"(figures/{fig.id}.png)" in section
-        assert "n = 3 missions (seeds) per point" in section
+        assert "n = 3 fields (seeds) per point" in section
+        numbered = any(c.check and c.check["kind"] in ("at_most", "between", "relative_below")
+                       for c in fig.claims)
+        assert ('shaded bands labelled "paper"' in section) == numbered, fig.id
         for claim in fig.claims:
             line = next(x for x in section.splitlines() if x.startswith(f"| {claim.text} |"))
             verdict = line.rstrip(" |").rsplit("| ", 1)[1]

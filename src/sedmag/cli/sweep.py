@@ -85,7 +85,7 @@ def _sweep_figure(rows: list[dict[str, Any]], labels: list[str], x: str, path: s
     import matplotlib.pyplot as plt
 
     from sedmag.study.aggregate import Point, point_interval
-    from sedmag.study.figures import plot_points
+    from sedmag.study.figures import figure_legend, plot_points
 
     fig, axes = plt.subplots(2, 2, figsize=(7.2, 5.4), layout="constrained")
     for ax, metric in zip(axes.ravel(), ("failure_ratio", "rmse_m", "beacons_per_sensor",
@@ -99,7 +99,8 @@ def _sweep_figure(rows: list[dict[str, Any]], labels: list[str], x: str, path: s
             points[label] = [Point(label, v, point_interval(g, metric),
                                    {r["seed"]: r[metric] for r in g})
                              for v, g in sorted(groups.items())]
-        plot_points(points, x, metric, ax)
+        plot_points(points, x, metric, ax, legend=False)
+    figure_legend(fig, axes.ravel()[0])  # one legend for the four panels, below them
     buf = io.BytesIO()
     fig.savefig(buf, format=Path(path).suffix.lstrip(".").lower() or "png", dpi=200)
     plt.close(fig)

@@ -50,8 +50,8 @@ from sedmag.study.stats import (
     relative_interval,
 )
 
-__all__ = ["ClaimResult", "KINDS", "OPTIONAL", "check_claim_spec", "evaluate_claim",
-           "range_verdict", "sign_verdict"]
+__all__ = ["ClaimResult", "KINDS", "OPTIONAL", "PaperBand", "check_claim_spec",
+           "evaluate_claim", "paper_bands", "range_verdict", "sign_verdict"]
 
 #: Check kinds and their required keys (besides ``kind`` and ``series``).
 KINDS: dict[str, tuple[str, ...]] = {
@@ -73,6 +73,53 @@ class ClaimResult:
     text: str
     ours: str
     verdict: str
+
+
+@dataclass(frozen=True)
+class PaperBand:
+    """The paper's claimed value or range of a claim with numbers, for a figure.
+
+    ``low`` and ``high`` (the metric's units, per ``x``) are equal for a single value (a
+    dashed line) and span a shaded band otherwise; ``series`` are the series it is about.
+    """
+
+    label: str
+    series: tuple[str, ...]
+    x: tuple[float, ...]
+    low: tuple[float, ...]
+    high: tuple[float, ...]
+
+
+def paper_bands(claims: Sequence[Any], points: Mapping[str, Sequence[Point]]
+                ) -> list[PaperBand]:
+    """The paper's numbers of ``claims`` (objects with ``text`` and ``check``) on the axes of
+    ``points``: ``at_most`` a line at its value, ``between`` a band, ``relative_below``
+    the band ``[(1 - high) b, (1 - low) b]`` around the baseline series' means ``b``.
+    Claims without numbers (signs, growth, unchecked) draw nothing."""
+    xs = sorted({p.x for pts in points.values() for p in pts})
+    if not xs:
+        return []
+    span = (xs[0], xs[-1]) if len(xs) > 1 else (xs[0] - 0.5, xs[0] + 0.5)
+    out = []
+    for c in claims:
+        check = c.check
+        if not check or check["kind"] not in ("at_most", "between", "relative_below"):
+            continue
+        label, series = f"paper: {c.text}", tuple(check["series"])
+        if check["kind"] == "at_most":
+            v = float(check["value"])
+            out.append(PaperBand(label, series, span, (v, v), (v, v)))
+        elif check["kind"] == "between":
+            lo, hi = float(check["low"]), float(check["high"])
+            out.append(PaperBand(label, series, span, (lo, lo), (hi, hi)))
+        else:
+            base = [p for p in points.get(check["than"], ()) if math.isfinite(p.interval.estimate)]
+            if base:
+                b = [p.interval.estimate for p in base]
+                out.append(PaperBand(label, series, tuple(p.x for p in base),
+                                     tuple((1 - check["high"]) * v for v in b),
+                                     tuple((1 - check["low"]) * v for v in b)))
+    return out
 
 
 def check_claim_spec(check: Any, labels: Sequence[str], where: str) -> None:

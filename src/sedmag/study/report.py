@@ -14,7 +14,7 @@ from typing import Any
 
 from sedmag.io.commit import commit_files
 from sedmag.study.aggregate import NONNEGATIVE_METRICS, RATIO_METRICS, Point, figure_points
-from sedmag.study.claims import evaluate_claim
+from sedmag.study.claims import evaluate_claim, paper_bands
 from sedmag.study.figures import AXIS_LABELS, PERCENT_METRICS, figure_bytes
 from sedmag.study.spec import FigureSpec, Study
 from sedmag.study.stats import METHODS_TEXT, Interval, paired_comparison
@@ -96,10 +96,14 @@ def figure_markdown(study: Study, fig: FigureSpec, rows: Sequence[Mapping[str, A
               if fig.y in NONNEGATIVE_METRICS else "Student-t 95 % intervals")
     where = "".join(f", {AXIS_LABELS.get(k, k)} = {v:g}" for k, v in fig.where.items())
     heading = f"## {fig.paper + ': ' if fig.paper else ''}{fig.title}"
-    what = ("the pooled ratio over the point's missions" if fig.y in RATIO_METRICS
-            else "the mean over the point's missions")
-    caption = (f"*{fig.title}{where}. Points: {what}, with {method}; "
-               f"n = {', '.join(map(str, n)) or 0} missions (seeds) per point.*")
+    what = ("the pooled ratio over the point's fields" if fig.y in RATIO_METRICS
+            else "the mean over the point's fields")
+    bands = paper_bands(fig.claims, points)
+    drawn = (" Dashed lines and shaded bands labelled \"paper\": the paper's claimed "
+             "value or range." if bands else "")
+    caption = (f"*{fig.title}{where}. Points: {what} (one mission per field), bars: "
+               f"{method}; n = {', '.join(map(str, n)) or 0} fields (seeds) per point."
+               f"{drawn}*")
     parts = [heading, "", f"![{fig.title}]({image})", "", caption, "", "### Our table", "",
              _table(points, fig), ""]
     parts += ["### The paper's claim and ours", ""]
@@ -166,10 +170,13 @@ def build_report(study: Study, rows: Sequence[Mapping[str, Any]], out_dir: str |
     for fig in study.figures:
         png = Path(fig.file).with_suffix(".png").name
         points = figure_points(rows, fig)
-        files.append((out / "figures" / png, figure_bytes(points, fig.x, fig.y, png)))
+        bands = paper_bands(fig.claims, points)
+        files.append((out / "figures" / png, figure_bytes(points, fig.x, fig.y, png,
+                                                          paper=bands)))
         names = {fig.file} | {str(Path(png).with_suffix("." + f)) for f in formats}
         for name in sorted(names - {png}):
-            files.append((out / "figures" / name, figure_bytes(points, fig.x, fig.y, name)))
+            files.append((out / "figures" / name, figure_bytes(points, fig.x, fig.y, name,
+                                                               paper=bands)))
         text.append(figure_markdown(study, fig, rows, f"figures/{png}"))
     files.append((out / "report.md", "\n".join(text)))
     commit_files(files)
