@@ -248,3 +248,17 @@ def test_every_non_negative_sample_gets_an_interval_within_its_range(values):
 def test_a_bad_tolerance_is_one_clear_error(check, message):
     with pytest.raises(ConfigError, match=message):
         check_claim_spec(check, ["A", "B"], "figure f claim 1")
+
+
+def test_a_ratio_claim_reads_in_percent_with_the_same_verdict():
+    sensors = {1: [13] * 5 + [14] * 5}
+    rows = _rows("Z", "failure_ratio", {1: [0.0] * 10}, sensors=sensors,
+                 unlocalized={1: [1] + [0] * 9})
+    pts = _points(rows, "failure_ratio", ("Z",))
+    check = {"kind": "between", "series": ["Z"], "low": 0.025, "high": 0.027,
+             "tolerance": 0.0005}
+    plain = evaluate_claim("c", check, pts, "density")
+    pct = evaluate_claim("c", check, pts, "density", percent=True)
+    assert pct.verdict.split(":")[0] == plain.verdict.split(":")[0] == "inconclusive"
+    assert pct.ours == "Z: 0.7407 to 0.7407 %"
+    assert "0.7407 [0.01875, 4.058] %, overlaps the edge of [2.45, 2.75] %" in pct.verdict

@@ -196,52 +196,75 @@ def sign_verdict(iv: Interval, sign: int, n: int) -> str:
     return "inconclusive"
 
 
+def _percent(check: Mapping[str, Any], points: Mapping[str, Sequence[Point]]
+             ) -> tuple[dict[str, Any], dict[str, list[Point]]]:
+    """The check's numbers and the points in percent (the verdicts do not change: every
+    rule compares linear quantities)."""
+    def scaled(iv: Interval) -> Interval:
+        return Interval(100 * iv.estimate, 100 * iv.low, 100 * iv.high, iv.n, iv.method)
+
+    out = {k: (100 * v if k in ("value", "low", "high", "tolerance")
+               and check["kind"] != "relative_below" else v) for k, v in check.items()}
+    pts = {s: [Point(p.series, p.x, scaled(p.interval),
+                     {k: None if v is None else 100 * float(v) for k, v in p.values.items()})
+               for p in ps] for s, ps in points.items()}
+    return out, pts
+
+
 def evaluate_claim(text: str, check: Mapping[str, Any] | None,
-                   points: Mapping[str, Sequence[Point]], x_name: str) -> ClaimResult:
-    """The verdict of one claim on a figure's points (:func:`figure_points`)."""
+                   points: Mapping[str, Sequence[Point]], x_name: str,
+                   percent: bool = False) -> ClaimResult:
+    """The verdict of one claim on a figure's points (:func:`figure_points`); with
+    ``percent`` (a ratio metric) the numbers in "ours" and the verdict are in percent."""
     if check is None:
         return ClaimResult(text, "see the table", NOT_CHECKED)
+    unit = ""
+    if percent:
+        check, points = _percent(check, points)
+        unit = " %"
     kind = check["kind"]
     series: list[str] = list(check["series"])
     if any(not points.get(s) for s in series) or ("than" in check
                                                    and not points.get(check["than"])):
         return ClaimResult(text, "no data", "inconclusive: a series has no missions")
     if kind in ("at_most", "between"):
-        return _bounds(text, check, series, points, x_name)
+        return _bounds(text, check, series, points, x_name, unit)
     if kind == "increasing":
         return _increasing(text, series, points)
     return _paired(text, check, series, points, x_name)
 
 
-def _range_text(low: float, high: float) -> str:
+def _range_text(low: float, high: float, unit: str = "") -> str:
     if math.isinf(low):
-        return f"<= {_fmt(high)}"
-    return f"[{_fmt(low)}, {_fmt(high)}]"
+        return f"<= {_fmt(high)}{unit}"
+    return f"[{_fmt(low)}, {_fmt(high)}]{unit}"
 
 
-def _note(verdict: str, where: str, iv: Interval, n: int, claimed: str) -> str:
+def _note(verdict: str, where: str, iv: Interval, n: int, claimed: str,
+          unit: str = "") -> str:
     why = _usable(iv, n)
     if why is not None:
         return f"inconclusive: {where}: {why}"
     rel = {"differs": "outside", "inconclusive": "overlaps the edge of"}[verdict]
-    return f"{verdict}: {where} is {_iv(iv)}, {rel} {claimed}"
+    return f"{verdict}: {where} is {_iv(iv)}{unit}, {rel} {claimed}"
 
 
 def _bounds(text: str, check: Mapping[str, Any], series: list[str],
-            points: Mapping[str, Sequence[Point]], x_name: str) -> ClaimResult:
+            points: Mapping[str, Sequence[Point]], x_name: str, unit: str = ""
+            ) -> ClaimResult:
     tol = float(check.get("tolerance", 0.0))
     low = float(check.get("low", -math.inf)) - tol
     high = float(check.get("value", check.get("high", math.inf))) + tol
     parts, verdicts = [], []
     for s in series:
         est = [p.interval.estimate for p in points[s]]
-        parts.append(f"{s}: {_fmt(min(est))} to {_fmt(max(est))}")
+        parts.append(f"{s}: {_fmt(min(est))} to {_fmt(max(est))}{unit}")
         for p in points[s]:
             n = len(p.values)
             v = range_verdict(p.interval, low, high, n)
             if v != "holds":
                 verdicts.append(_note(v, f"{s} at {x_name} = {p.x:.4g}", p.interval, n,
-                                      _range_text(low, high)))
+                                      _range_text(low, high, unit), unit))
     return ClaimResult(text, "; ".join(parts), _worst(verdicts))
 
 

@@ -109,7 +109,8 @@ def figure_markdown(study: Study, fig: FigureSpec, rows: Sequence[Mapping[str, A
     parts += ["### The paper's claim and ours", ""]
     if fig.claims:
         parts += ["| paper's claim | ours | verdict |", "|---|---|---|"]
-        verdicts = [evaluate_claim(c.text, c.check, points, fig.x) for c in fig.claims]
+        verdicts = [evaluate_claim(c.text, c.check, points, fig.x, fig.y in PERCENT_METRICS)
+                    for c in fig.claims]
         for r in verdicts:
             parts.append(f"| {r.text} | {r.ours} | {r.verdict} |")
         if study.docs and any(r.verdict != "holds" for r in verdicts):
