@@ -136,9 +136,10 @@ def as_row(row: Mapping[str, Any]) -> Mapping[str, Any]:
 
 def summarize(rows: Sequence[Mapping[str, Any]] | Any,
               metrics: Sequence[str] = tuple(SUMMARY_METRICS)) -> list[dict[str, Any]]:
-    """Mean (pooled ratio for failure) and 95 % interval half-width (Student-t;
-    Clopper-Pearson for ratios, whose interval is not symmetric: ``_low``/``_high``
-    give its ends) of ``metrics`` per (planner, sensors) group.
+    """Mean (pooled ratio for failure) and 95 % interval half-width (percentile bootstrap
+    for non-negative metrics, Student-t for others, Clopper-Pearson for ratios: the
+    interval need not be symmetric, ``_low``/``_high`` give its ends) of ``metrics`` per
+    (planner, sensors) group.
 
     ``rows`` are study rows (:func:`run_sweep`, :func:`sedmag.study.load`), missions'
     ``metrics()`` or ``flat_metrics()``, or a ``pandas.DataFrame`` of any of these."""
