@@ -110,6 +110,9 @@ _SCENARIO: dict[str, _Option] = {o.dest: o for o in (
             "preset's; paper -90).", type=float, metavar="DBM"),
     _Option(("--path-loss-exponent",), "exponent", "Path-loss exponent beyond the reference "
             "distance (default: the preset's; paper 3.3).", type=float, metavar="N"),
+    _Option(("--gnss-sigma",), "gnss_sigma_m", "The drone's own position error (GNSS), "
+            "standard deviation per axis, m (about 1-3; RTK 0.02).", type=float, default=0.0,
+            show_default=True, metavar="M"),
     _Option(("--speed",), "speed_mps", "Drone cruise speed, m/s.", type=float, default=2.0,
             show_default=True, metavar="M_S"),
     _Option(("--reception",), "reception", "Who hears a beacon: 'measured' RSS >= "

@@ -329,8 +329,13 @@ class DroneConfig:
         always computed.
     rotary_wing : the rotary-wing model's parameters (Zeng et al.'s Table I).
     beacon_hover_s : time the drone hovers at each beacon, s, charged at hover power by
-        the rotary-wing model and written as the loiter time of beacon points in flight
+        the rotary-wing model and written as the hold time of beacon points in flight
         files. ``None``: the beacon airtime ``t_b``.
+    gnss_sigma_m : standard deviation of the drone's own position error per axis, m
+        (GNSS: about 1-3 m, RTK about 0.02 m; 0, the paper's perfect knowledge, by
+        default). Each beacon is sent from the true position, which is the reported one
+        plus an independent N(0, sigma^2) draw per axis; the beacon carries, and the
+        planner knows, only the reported position (docs/real-world.md).
     """
 
     altitude_m: float = 1.0
@@ -342,6 +347,7 @@ class DroneConfig:
     energy_model: str = "paper"
     rotary_wing: RotaryWing = field(default_factory=RotaryWing)
     beacon_hover_s: float | None = None
+    gnss_sigma_m: float = 0.0
 
     limits: ClassVar[dict[str, Limit]] = {
         "altitude_m": Interval(0, None, unit="m"),
@@ -352,6 +358,7 @@ class DroneConfig:
         "max_range_m": Interval(0, MAX_COORDINATE_M, closed="right", unit="m"),
         "energy_model": OneOf(ENERGY_MODELS),
         "beacon_hover_s": Interval(0, 3600, unit="s"),
+        "gnss_sigma_m": Interval(0, 100, unit="m"),
     }
 
     def __post_init__(self) -> None:

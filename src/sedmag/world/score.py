@@ -148,5 +148,6 @@ def _scenario_summary(scenario: Scenario, deployment: Deployment) -> dict[str, A
         "min_beacons": scenario.localization.min_beacons,
         "energy_model": scenario.drone.energy_model,
         "beacon_hover_s": scenario.drone.hover_s,
+        "gnss_sigma_m": scenario.drone.gnss_sigma_m,
         **({} if scenario.origin is None else {"origin": list(scenario.origin)}),
     }

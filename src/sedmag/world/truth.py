@@ -59,6 +59,7 @@ class World:
         self._scenario = scenario
         self._rng = rng
         self._h = scenario.drone.altitude_m
+        self._gnss_sigma_m = scenario.drone.gnss_sigma_m
         n = deployment.size
         self.faults = faults
         self.true_links = unit_disk_graph(self._truth, scenario.radio.sensor_range_m)
@@ -111,20 +112,29 @@ class World:
                probe: bool = False) -> BeaconHeard:
         """Broadcast from ground point ``position`` (m) with slant range ``range_m`` (m).
 
+        ``position`` is where the drone believes it is; with a GNSS error
+        (``DroneConfig.gnss_sigma_m``) the beacon leaves from that point plus a fresh
+        N(0, sigma^2) draw per axis (the radio's generator), while the position it
+        carries, that the sensors solve with and the planner sees, stays ``position``.
+
         Its receptions are counted in :attr:`received_by_range` under its range class:
         ``probe`` for a WSA probe, else ``base`` up to the slant range covering the sensor
         range, else ``ramp`` (any wider beacon: a repeat after silence, a power ramp, a
         full-power search)."""
         radio = self._scenario.radio
+        sent_from = position  # the true position; the beacon carries the reported one
+        if self._gnss_sigma_m > 0:
+            dx, dy = self._rng.normal(0.0, self._gnss_sigma_m, 2)
+            sent_from = (position[0] + float(dx), position[1] + float(dy))
         # every sensor lies within `farthest` of the beacon: a wider query finds no more
-        farthest = math.dist(position, self._centre) + self._half_diagonal + 1.0
+        farthest = math.dist(sent_from, self._centre) + self._half_diagonal + 1.0
         ground = self._reach_of.get(range_m)
         if ground is None:  # a pure function of the range: computed once per range
             ground = float(slant_to_ground(candidate_range(range_m, radio), self._h))
             self._reach_of[range_m] = ground
         reach = min(ground, farthest)
-        near = self._grid.query(position, reach)  # = cKDTree.query_ball_point, sorted
-        true_slant = np.sqrt(((self._truth[near] - position) ** 2).sum(axis=1)
+        near = self._grid.query(sent_from, reach)  # = cKDTree.query_ball_point, sorted
+        true_slant = np.sqrt(((self._truth[near] - sent_from) ** 2).sum(axis=1)
                              + self._h * self._h)
         measured = measure_distance(true_slant, radio, self._rng)
         heard = hears(measured, true_slant, range_m, radio)
