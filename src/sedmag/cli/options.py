@@ -22,8 +22,9 @@ from typing import Any, TypeVar
 import click
 from click.core import ParameterSource
 
-from sedmag.core.config import LAYOUTS, MAX_COORDINATE_M, RADIO_PRESETS, Scenario
+from sedmag.core.config import CHANNELS, LAYOUTS, MAX_COORDINATE_M, RADIO_PRESETS, Scenario
 from sedmag.core.errors import OutputError
+from sedmag.core.pathloss import A2G_ENVIRONMENTS
 from sedmag.io.commit import Output, check_outputs, recover_stale
 from sedmag.planners import get_planner
 
@@ -110,6 +111,13 @@ _SCENARIO: dict[str, _Option] = {o.dest: o for o in (
             "preset's; paper -90).", type=float, metavar="DBM"),
     _Option(("--path-loss-exponent",), "exponent", "Path-loss exponent beyond the reference "
             "distance (default: the preset's; paper 3.3).", type=float, metavar="N"),
+    _Option(("--channel",), "channel", "Beacon channel: the paper's log-distance law, or "
+            "'a2g', air-to-ground with elevation-dependent line of sight (Al-Hourani et al. "
+            "2014; docs/real-world.md).", type=click.Choice(list(CHANNELS)),
+            default="paper", show_default=True),
+    _Option(("--a2g-environment",), "a2g_environment", "Environment of --channel a2g.",
+            type=click.Choice(list(A2G_ENVIRONMENTS)), default="suburban",
+            show_default=True),
     _Option(("--gnss-sigma",), "gnss_sigma_m", "The drone's own position error (GNSS), "
             "standard deviation per axis, m (about 1-3; RTK 0.02).", type=float, default=0.0,
             show_default=True, metavar="M"),

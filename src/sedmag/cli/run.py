@@ -179,7 +179,8 @@ def _real_world_setup(rw: dict[str, Any], deployment: str | None, region: _Verti
               help="The one seed of every random draw (an integer >= 0).")
 @scenario_options("deployment", "layout", "region_size", "region_text", "sigma_db",
                   "altitude_m", "radio_preset", "tx_power_dbm", "sensitivity_dbm",
-                  "exponent", "speed_mps", "gnss_sigma_m", "reception", "min_beacons",
+                  "exponent", "speed_mps", "gnss_sigma_m", "channel", "a2g_environment",
+                  "reception", "min_beacons",
                   "planner_options")
 @fault_options
 @click.option("--json", "json_path", type=click.Path(), default=None,
@@ -196,7 +197,7 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         region_text: str | None, sigma_db: float,
         altitude_m: float, radio_preset: str, tx_power_dbm: float | None,
         sensitivity_dbm: float | None, exponent: float | None, speed_mps: float,
-        gnss_sigma_m: float,
+        gnss_sigma_m: float, channel: str, a2g_environment: str,
         reception: str, min_beacons: int,
         planner_options: tuple[str, ...],
         json_path: str | None, trace_path: str | None, plot_path: str | None,
@@ -251,7 +252,8 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         drones=drones,
         radio=radio_preset_config(radio_preset, tx_power_dbm=tx_power_dbm,
                                   sensitivity_dbm=sensitivity_dbm, exponent=exponent,
-                                  sigma_db=sigma_db, reception=reception),
+                                  sigma_db=sigma_db, reception=reception,
+                                  channel=channel, a2g_environment=a2g_environment),
         drone=DroneConfig(altitude_m=altitude_m, speed_mps=speed_mps,
                           gnss_sigma_m=gnss_sigma_m,
                           energy_model=real_world["energy_model"],

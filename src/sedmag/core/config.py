@@ -17,7 +17,7 @@ from typing import ClassVar
 import numpy as np
 
 from sedmag.core.errors import ConfigError, ConfigTypeError
-from sedmag.core.pathloss import range_for_power
+from sedmag.core.pathloss import A2G_ENVIRONMENTS, range_for_power
 from sedmag.core.validation import Interval, Limit, OneOf, check_fields
 
 __all__ = ["RadioConfig", "DroneConfig", "RotaryWing", "ENERGY_MODELS", "LocalizationConfig",
@@ -32,6 +32,9 @@ DEFAULT_REGION: tuple[tuple[float, float], ...] = ((0.0, 0.0), (100.0, 0.0), (10
 
 #: Reception models of :class:`RadioConfig` (see its ``reception`` attribute).
 RECEPTION_MODELS = ("measured", "disk")
+
+#: Beacon channels of :class:`RadioConfig` (see its ``channel`` attribute).
+CHANNELS = ("paper", "a2g")
 
 #: The largest field a mission accepts (generated or loaded), sensors. Missions are
 #: measured up to 1e6 sensors (docs/scale.md: 100 drones on a uniform field at the
@@ -157,6 +160,17 @@ class RadioConfig:
         default is sqrt(3); pass 3.0 to read it as a standard deviation.
     two_slope : use the standard's two-slope form (free space, 40.2 + 20 log10 d, up to
         8 m) instead of eq. 12 at all distances.
+    channel : the drone-to-sensor channel of beacons. ``"paper"`` (default): the law above
+        with shadowing ``sigma_db``, as for sensor-to-sensor links. ``"a2g"``: the
+        air-to-ground model of Al-Hourani et al. 2014 (:mod:`sedmag.physics.radio`): free
+        space (40.2 + 20 log10 d dB at 2.4 GHz) plus an excess loss per link state, line
+        of sight with a probability that grows with the elevation angle, shadowing
+        ``sigma_db`` in line of sight and ``nlos_sigma_db`` without; a sensor turns RSS
+        into distance by the line-of-sight law. Hello links stay on the law above.
+    a2g_environment : ``suburban``, ``urban``, ``dense-urban`` or ``highrise-urban``
+        (the parameters of :data:`sedmag.core.pathloss.A2G_ENVIRONMENTS`).
+    nlos_sigma_db : shadowing without line of sight, dB (5.3: the upper end of the
+        2.8-5.3 dB measured over suburban and open fields, Khawaja et al. 2017).
     reception : who hears a transmission. ``"measured"`` (default): a receiver hears it
         iff the RSS it measures (the same shadowed draw from which it reports its
         distance) is at least the sensitivity, so the set of hearers tells a planner
@@ -173,6 +187,9 @@ class RadioConfig:
     sigma_db: float = math.sqrt(3.0)
     two_slope: bool = False
     reception: str = "measured"
+    channel: str = "paper"
+    a2g_environment: str = "suburban"
+    nlos_sigma_db: float = 5.3
 
     limits: ClassVar[dict[str, Limit]] = {
         "tx_power_dbm": Interval(-100, 30, unit="dBm"),
@@ -182,6 +199,9 @@ class RadioConfig:
         "exponent": Interval(1, 10, unit=""),
         "sigma_db": Interval(0, MAX_SIGMA_DB, unit="dB"),
         "reception": OneOf(RECEPTION_MODELS),
+        "channel": OneOf(CHANNELS),
+        "a2g_environment": OneOf(tuple(A2G_ENVIRONMENTS)),
+        "nlos_sigma_db": Interval(0, MAX_SIGMA_DB, unit="dB"),
     }
 
     def __post_init__(self) -> None:

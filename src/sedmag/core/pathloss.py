@@ -16,7 +16,7 @@ if TYPE_CHECKING:
     from sedmag.core.config import RadioConfig
 
 __all__ = ["FREE_SPACE_1M_DB", "path_loss_db", "inverse_path_loss", "range_for_power",
-           "power_for_range"]
+           "power_for_range", "A2G_ENVIRONMENTS", "a2g_los_probability"]
 
 #: Annex E two-slope form: 40.2 + 20 log10(d) dB up to 8 m.
 FREE_SPACE_1M_DB = 40.2
@@ -51,3 +51,24 @@ def range_for_power(tx_power_dbm: float, radio: RadioConfig) -> float:
 def power_for_range(range_m: float, radio: RadioConfig) -> float:
     """Least transmit power (dBm) whose range is ``range_m`` (m): power control."""
     return float(radio.sensitivity_dbm + path_loss_db(range_m, radio))
+
+
+#: Air-to-ground channel parameters of Al-Hourani, Kandeepan and Lardner, "Optimal LAP
+#: altitude for maximum coverage", IEEE Wireless Communications Letters 3(6), 2014,
+#: Table I: environment -> (a, b, eta_LoS dB, eta_NLoS dB). The probability of line of
+#: sight at elevation angle theta (degrees) is 1 / (1 + a exp(-b (theta - a))); a link's
+#: mean path loss is free space plus eta of its state.
+A2G_ENVIRONMENTS: dict[str, tuple[float, float, float, float]] = {
+    "suburban": (4.88, 0.43, 0.1, 21.0),
+    "urban": (9.61, 0.16, 1.0, 20.0),
+    "dense-urban": (12.08, 0.11, 1.6, 23.0),
+    "highrise-urban": (27.23, 0.08, 2.3, 34.0),
+}
+
+
+def a2g_los_probability(elevation_deg: np.ndarray | float, environment: str) -> np.ndarray:
+    """Probability of line of sight at ``elevation_deg`` (degrees above the horizon) in
+    ``environment`` (:data:`A2G_ENVIRONMENTS`)."""
+    a, b, _, _ = A2G_ENVIRONMENTS[environment]
+    theta = np.asarray(elevation_deg, dtype=float)
+    return 1.0 / (1.0 + a * np.exp(-b * (theta - a)))

@@ -11,6 +11,16 @@ transmission whose range is ``R`` iff its measured RSS meets the sensitivity, wh
 exactly iff its distance *estimate* is at most ``R`` (:func:`hears`); under ``"disk"``
 iff the true distance is. The simulator draws the shadowing only for receivers within
 :func:`candidate_range` (beyond it the chance of hearing is below ``Phi(-6)``, 1e-9).
+
+The air-to-ground channel (``RadioConfig.channel = "a2g"``, beacons only;
+:func:`measure_a2g`): Al-Hourani, Kandeepan and Lardner (2014). Each (beacon, sensor)
+link is in line of sight with probability ``1 / (1 + a exp(-b (theta - a)))`` at
+elevation ``theta`` (degrees); its path loss is free space at 2.4 GHz, ``40.2 + 20
+log10(d)`` dB, plus ``eta_LoS`` or ``eta_NLoS``, plus shadowing of ``sigma_db`` (line of
+sight) or ``nlos_sigma_db``. The sensor, which cannot tell the state, inverts the
+line-of-sight law: a link without line of sight reads ``10**((eta_NLoS - eta_LoS) / 20)``
+times too far (about 11x in the suburbs) and is usually not heard at all. The drone's
+power control sets a beacon's range under that same line-of-sight law.
 """
 
 from __future__ import annotations
@@ -18,7 +28,13 @@ from __future__ import annotations
 import numpy as np
 
 from sedmag.core.config import RadioConfig
-from sedmag.core.pathloss import inverse_path_loss, path_loss_db
+from sedmag.core.pathloss import (
+    A2G_ENVIRONMENTS,
+    FREE_SPACE_1M_DB,
+    a2g_los_probability,
+    inverse_path_loss,
+    path_loss_db,
+)
 
 __all__ = [
     "measure_rss_dbm",
@@ -28,6 +44,7 @@ __all__ = [
     "ground_to_slant",
     "hears",
     "candidate_range",
+    "measure_a2g",
     "RECEPTION_TAIL_SIGMAS",
 ]
 
@@ -90,9 +107,34 @@ def hears(measured_m: np.ndarray, true_m: np.ndarray, range_m: float,
 def candidate_range(range_m: float, radio: RadioConfig) -> float:
     """Largest true slant distance (m) at which a transmission of range ``range_m`` (m)
     can be heard with a chance above ``Phi(-RECEPTION_TAIL_SIGMAS)``: ``range_m`` itself
-    for disk reception or no shadowing."""
-    if radio.reception == "disk" or radio.sigma_db == 0:
+    for disk reception or no shadowing. Under the air-to-ground channel the beacon's
+    reach is set by the line-of-sight law (exponent 2; a link without line of sight
+    only reads farther)."""
+    if radio.reception == "disk":
+        return float(range_m)
+    if radio.channel == "a2g":  # the larger of the two states' tails
+        _, _, eta_los, eta_nlos = A2G_ENVIRONMENTS[radio.a2g_environment]
+        tail_db = max(RECEPTION_TAIL_SIGMAS * radio.sigma_db,
+                      RECEPTION_TAIL_SIGMAS * radio.nlos_sigma_db - (eta_nlos - eta_los))
+        with np.errstate(over="ignore"):
+            return float(range_m * 10.0 ** (max(tail_db, 0.0) / 20.0))
+    if radio.sigma_db == 0:
         return float(range_m)
     margin = RECEPTION_TAIL_SIGMAS * radio.sigma_db
     with np.errstate(over="ignore"):  # a huge sigma reaches everyone: inf is the answer
         return float(inverse_path_loss(path_loss_db(range_m, radio) + margin, radio))
+
+
+def measure_a2g(slant_m: np.ndarray, elevation_deg: np.ndarray, radio: RadioConfig,
+                rng: np.random.Generator) -> np.ndarray:
+    """RSS-estimated slant distances (m) of beacon links under the air-to-ground channel
+    (module notes), for true slant distances ``slant_m`` (m) at elevations
+    ``elevation_deg`` (degrees). Draws, in order: one uniform per link (its state), one
+    normal per link (its shadowing)."""
+    slant = np.maximum(np.asarray(slant_m, dtype=float), 1e-9)
+    _, _, eta_los, eta_nlos = A2G_ENVIRONMENTS[radio.a2g_environment]
+    los = rng.random(slant.shape) < a2g_los_probability(elevation_deg, radio.a2g_environment)
+    sigma = np.where(los, radio.sigma_db, radio.nlos_sigma_db)
+    loss = FREE_SPACE_1M_DB + 20.0 * np.log10(slant) + np.where(los, eta_los, eta_nlos) \
+        + sigma * rng.standard_normal(slant.shape)
+    return 10.0 ** ((loss - FREE_SPACE_1M_DB - eta_los) / 20.0)

@@ -145,6 +145,9 @@ def _scenario_summary(scenario: Scenario, deployment: Deployment) -> dict[str, A
         "beacon_airtime_s": scenario.drone.beacon_airtime_s,
         "sigma_db": scenario.radio.sigma_db,
         "reception": scenario.radio.reception,
+        "channel": scenario.radio.channel,
+        "a2g_environment": scenario.radio.a2g_environment
+        if scenario.radio.channel == "a2g" else None,
         "min_beacons": scenario.localization.min_beacons,
         "energy_model": scenario.drone.energy_model,
         "beacon_hover_s": scenario.drone.hover_s,

@@ -21,6 +21,7 @@ from sedmag.physics.radio import (
     candidate_range,
     ground_to_slant,
     hears,
+    measure_a2g,
     measure_distance,
     slant_to_ground,
 )
@@ -134,9 +135,13 @@ class World:
             self._reach_of[range_m] = ground
         reach = min(ground, farthest)
         near = self._grid.query(sent_from, reach)  # = cKDTree.query_ball_point, sorted
-        true_slant = np.sqrt(((self._truth[near] - sent_from) ** 2).sum(axis=1)
-                             + self._h * self._h)
-        measured = measure_distance(true_slant, radio, self._rng)
+        ground_sq = ((self._truth[near] - sent_from) ** 2).sum(axis=1)
+        true_slant = np.sqrt(ground_sq + self._h * self._h)
+        if radio.channel == "a2g":
+            elevation = np.degrees(np.arctan2(self._h, np.sqrt(ground_sq)))
+            measured = measure_a2g(true_slant, elevation, radio, self._rng)
+        else:
+            measured = measure_distance(true_slant, radio, self._rng)
         heard = hears(measured, true_slant, range_m, radio)
         hearers, measured = near[heard], measured[heard]
         if self.faults is not None:
