@@ -302,7 +302,8 @@ def test_api_writes_the_same_bytes_as_the_cli(tmp_path):
                                                   str(cli_dir / n))]])
     result = run_mission(Scenario(sensors=40, region=((0.0, 0.0), (50.0, 0.0), (50.0, 50.0),
                                                       (0.0, 50.0)),
-                                  origin=(-33.8568, 151.2153)), get_planner("sedmag"), seed=5)
+                                  origin=(-33.8568, 151.2153), fence_margin_m=5.0),
+                       get_planner("sedmag"), seed=5)  # the CLI fences geographic missions
     save_mission(result, frame=LocalFrame(-33.8568, 151.2153),
                  **{k: api_dir / n for k, n in names.items()})
     for n in names.values():

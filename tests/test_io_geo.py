@@ -109,9 +109,15 @@ def test_round_trip_geojson_region_and_deployment(tmp_path):
     assert loader.load(str(wpl)) >= 3
     validate(json.loads(plan.read_text()), PLAN_SCHEMA)
     kml.KML.parse(str(kml_path), strict=True, validate=True)
-    fence = json.loads(plan.read_text())["geoFence"]["polygons"][0]["polygon"]
-    for (flat, flon), (rlon, rlat) in zip(fence, FIELD[:4], strict=True):
-        assert GEOD.inv(flon, flat, rlon, rlat)[2] < 0.01  # the region comes back
+    import shapely
+
+    from sedmag.world.flight import fence_polygon
+
+    fence = np.array(json.loads(plan.read_text())["geoFence"]["polygons"][0]["polygon"])
+    fx, fy = region.frame.to_local(fence[:, 1], fence[:, 0])
+    drawn = shapely.Polygon(np.column_stack([fx, fy]))
+    grown = fence_polygon(shapely.Polygon(region.vertices), 5.0)  # a geographic run's fence
+    assert drawn.symmetric_difference(grown).area < 0.05
     m = json.loads(metrics_path.read_text())
     assert m["sensors"] == 50 and m["scenario"]["origin"] == list(region.frame.origin)
     est = json.loads(est_path.read_text())

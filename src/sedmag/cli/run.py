@@ -81,6 +81,22 @@ def _real_world_outputs(rw: dict[str, Any], origin: tuple[float, float] | None,
     return out
 
 
+#: The geofence margin of a geographic mission unless told otherwise, m: a few metres of
+#: room beyond the region, as a pilot would draw the fence around a field.
+GEO_FENCE_MARGIN_M = 5.0
+
+
+def _fence_margin(rw: dict[str, Any], origin: tuple[float, float] | None) -> float | None:
+    """``--fence-margin``, ``--no-fence``, or the default (5 m with a geographic frame)."""
+    if rw["no_fence"]:
+        if rw["fence_margin_m"] is not None:
+            raise click.UsageError("give --fence-margin or --no-fence, not both")
+        return None
+    if rw["fence_margin_m"] is not None:
+        return float(rw["fence_margin_m"])
+    return GEO_FENCE_MARGIN_M if origin is not None else None
+
+
 def _constant(content: str | bytes) -> Callable[[], str | bytes]:
     return lambda: content
 
@@ -123,6 +139,12 @@ def _real_world_options(command: Any) -> Any:
                      help="Write a MAVLink 'QGC WPL 110' waypoint file (one per drone)."),
         click.option("--qgc-plan", type=click.Path(), default=None,
                      help="Write a QGroundControl .plan file (one per drone)."),
+        click.option("--fence-margin", "fence_margin_m", type=float, default=None,
+                     metavar="M", help="Keep every move inside the region grown by M m "
+                     "(the flight files' geofence). Default: 5 m for a mission with a "
+                     "geographic frame, none (the paper's open sky) otherwise."),
+        click.option("--no-fence", "no_fence", is_flag=True,
+                     help="No geofence, even for a geographic mission."),
         click.option("--max-items", "max_items", type=click.IntRange(min=2),
                      default=DEFAULT_MAX_ITEMS, show_default=True,
                      help="Most mission items per WPL / .plan file; a longer mission is "
@@ -260,7 +282,7 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
                           beacon_hover_s=real_world["beacon_hover_s"],
                           rotary_wing=RotaryWing(accel_mps2=real_world["accel_mps2"])),
         localization=LocalizationConfig(min_beacons=min_beacons), origin=origin,
-        **faults)
+        fence_margin_m=_fence_margin(real_world, origin), **faults)
     with _mission_progress(enabled=not quiet and _stderr_is_terminal()) as progress:
         result_box.append(run_mission(scenario, planner, seed=seed, progress=progress))
     late = _real_world_outputs(real_world, origin, result())

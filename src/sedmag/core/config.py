@@ -452,6 +452,10 @@ class Scenario:
     battery_j : each drone's energy budget, J, under the paper's energy model: a drone
         that could not fly home within it returns to its take-off point (``None``: no
         budget, and drones do not fly home, as in the paper).
+    fence_margin_m : the geofence, m: every move is kept inside the region grown by this
+        margin (a target outside is pulled back to the fence; :mod:`sedmag.world.flight`).
+        ``None``: no fence, the paper's open sky (``sedmag run`` sets 5 m for missions
+        with a geographic frame; docs/real-world.md).
     """
 
     sensors: int = 240
@@ -469,11 +473,13 @@ class Scenario:
     dead_sensors: float = 0.0
     drone_failure: tuple[int, float] | None = None
     battery_j: float | None = None
+    fence_margin_m: float | None = None
 
     limits: ClassVar[dict[str, Limit]] = {
         "beacon_loss": Interval(0, 1, closed="left", unit=""),
         "dead_sensors": Interval(0, 1, closed="left", unit=""),
         "battery_j": Interval(0, None, closed="neither", unit="J"),
+        "fence_margin_m": Interval(0, MAX_COORDINATE_M, unit="m"),
         "sensors": Interval(1, MAX_SENSORS),
         "density_per_m2": Interval(0, None, closed="neither", unit="sensors/m^2"),
         "layout": OneOf(LAYOUTS),

@@ -48,13 +48,15 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import shapely
 
 from sedmag.core.errors import ConfigError
 from sedmag.field.frame import LocalFrame
 from sedmag.io.geo import drone_paths
+from sedmag.world.flight import fence_polygon
 from sedmag.world.results import MissionResult
 
-__all__ = ["MissionItem", "mission_items", "split_legs", "leg_paths", "flight_files",
+__all__ = ["MissionItem", "mission_items", "split_legs", "leg_paths", "flight_files", "geofence",
            "wpl_text", "qgc_plan_text", "kml_text", "per_drone_paths", "DEFAULT_MAX_ITEMS",
            "CMD_WAYPOINT", "CMD_LOITER_TIME", "CMD_TAKEOFF"]
 
@@ -160,6 +162,15 @@ def split_legs(items: list[MissionItem], max_items: int | None) -> list[list[Mis
     return legs
 
 
+def geofence(result: MissionResult) -> shapely.Polygon:
+    """The ``.plan`` inclusion geofence, local metres: the region grown by the mission's
+    fence margin (:func:`sedmag.world.flight.fence_polygon`), or the region itself."""
+    region = shapely.Polygon(result.region)
+    if result.fence is None:
+        return region
+    return fence_polygon(region, float(result.fence["margin_m"]))
+
+
 def leg_paths(path: str | Path, legs: int) -> list[Path]:
     """File names of ``legs`` legs: ``path`` itself, then ``stem.legK.suffix``, K = 2 ..."""
     p = Path(path)
@@ -219,7 +230,7 @@ def qgc_plan_text(result: MissionResult, frame: LocalFrame, drone: int = 0, *,
 def _plan(result: MissionResult, frame: LocalFrame, home: MissionItem,
           items: list[MissionItem], *, speed_mps: float | None = None) -> str:
     speed = speed_mps if speed_mps is not None else float(result.scenario.get("speed_mps", 2.0))
-    region = np.array(result.region)
+    region = np.array(geofence(result).exterior.coords)[:-1]
     rlon, rlat = frame.to_wgs84(region[:, 0], region[:, 1])
     mission_items_json: list[dict[str, Any]] = []
     for k, it in enumerate(items, start=1):

@@ -1,6 +1,14 @@
 """A drone in flight: its running totals, the execution of each action (moves, beacons,
-requests) against the world, and the autopilot's rules: the battery check and the flight
-home (:mod:`sedmag.world.faults`), a failure cut mid-move, hovering at the ground station.
+requests) against the world, and the autopilot's rules: the geofence, the battery check
+and the flight home (:mod:`sedmag.world.faults`), a failure cut mid-move, hovering at the
+ground station.
+
+The geofence (``Scenario.fence_margin_m``) is the region grown by the margin (mitred
+corners, as a ground station draws it: :func:`fence_polygon`). The autopilot keeps every
+move inside it: a ``MoveTo`` whose target lies outside flies to the nearest point of the
+fence instead (:func:`keep_inside`), and the planner learns where the drone is from the
+``Arrived`` observation. For a region that is not convex a straight move between two
+points inside can still cut a corner outside; such moves are counted, not rerouted.
 """
 
 from __future__ import annotations
@@ -10,6 +18,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import shapely
+import shapely.ops
 
 from sedmag.core.config import DroneConfig, Scenario
 from sedmag.core.errors import PlannerError
@@ -39,6 +49,51 @@ class DroneState:
     step: int = 0
     ended: str | None = None  # None: flying; "done", "failed" or "battery"
     ended_at_s: float | None = None
+    fence_clips: int = 0  # moves pulled back to the geofence
+    fence_cuts: int = 0  # moves whose straight segment leaves a non-convex fence
+
+
+def fence_polygon(region: shapely.Polygon, margin_m: float) -> shapely.Polygon:
+    """The geofence: ``region`` grown by ``margin_m`` (m) with mitred corners."""
+    if margin_m <= 0:
+        return region
+    return region.buffer(margin_m, join_style="mitre", mitre_limit=2.0)
+
+
+@dataclass(frozen=True)
+class Fence:
+    """The geofence of a mission, and the same grown by 1 micrometre, for tests of points
+    on its boundary (a target pulled back to the fence is on it, up to rounding)."""
+
+    polygon: shapely.Polygon
+    loose: shapely.Polygon
+
+    @classmethod
+    def around(cls, region: shapely.Polygon, margin_m: float | None) -> Fence | None:
+        """The fence of ``region`` grown by ``margin_m`` (m); ``None`` without a margin."""
+        if margin_m is None:
+            return None
+        polygon = fence_polygon(region, margin_m)
+        loose = polygon.buffer(1e-6)
+        shapely.prepare(polygon)
+        shapely.prepare(loose)
+        return cls(polygon, loose)
+
+
+def keep_inside(action: Any, fence: Fence, drone: DroneState) -> Any:
+    """``action`` with a ``MoveTo`` target outside ``fence`` pulled back to the fence's
+    nearest point (counted in ``drone.fence_clips``); every other action as it is."""
+    if not isinstance(action, MoveTo) or not (math.isfinite(action.x)
+                                               and math.isfinite(action.y)):
+        return action
+    target = shapely.Point(action.x, action.y)
+    if not fence.loose.covers(target):
+        near = shapely.ops.nearest_points(fence.polygon, target)[0]
+        action = MoveTo(float(near.x), float(near.y), target=action.target)
+        drone.fence_clips += 1
+    if not fence.loose.covers(shapely.LineString([drone.position, (action.x, action.y)])):
+        drone.fence_cuts += 1
+    return action
 
 
 def hover(drone: DroneState, wait_s: float) -> None:

@@ -45,13 +45,23 @@ from sedmag.protocol import (
     Post,
 )
 from sedmag.world.faults import HEARTBEAT_TIMEOUT_S, draw_faults, faults_enabled
-from sedmag.world.flight import DroneState, affordable, execute, fails_during, fly_home, hover
+from sedmag.world.flight import (
+    DroneState,
+    Fence,
+    affordable,
+    execute,
+    fails_during,
+    fly_home,
+    hover,
+    keep_inside,
+)
 from sedmag.world.results import MissionResult, TraceRow
 from sedmag.world.score import mission_result
 from sedmag.world.station import GroundStation
 from sedmag.world.truth import World
 
-__all__ = ["run_mission"]
+__all__ = ["run_mission", "mission_briefs"]
+
 
 def mission_briefs(scenario: Scenario, region: shapely.Polygon) -> list[MissionBrief]:
     sectors = equal_area_sectors(region, scenario.drones) if scenario.drones > 1 else [region]
@@ -107,6 +117,7 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
         if faults_enabled(scenario) else None
     world = World(deployment, scenario, np.random.default_rng(radio_seq), faults)
     briefs = mission_briefs(scenario, deployment.region)
+    fence = Fence.around(deployment.region, scenario.fence_margin_m)
     planner_rngs = [np.random.default_rng(s) for s in planner_seq.spawn(len(briefs))]
     drones = [DroneState(b.start) for b in briefs]
     trace: list[TraceRow] = [TraceRow(i, 0, *b.start, "move", None) for i, b in enumerate(briefs)]
@@ -178,6 +189,8 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
             continue
         planning_s += time.perf_counter() - t0
         actions += 1
+        if fence is not None:
+            action = keep_inside(action, fence, drones[i])
         if actions > limit:
             raise PlannerError(f"planner {planner.name!r} did not finish within {limit} actions "
                                f"(the simulator's bound: 200 per sensor + 10000)")

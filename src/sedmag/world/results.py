@@ -97,6 +97,10 @@ class MissionResult:
     sectors : each drone's sector (polygon vertices, m), where it started.
     crlb_m : (N,) each sensor's Cramer-Rao bound at its true position from the beacons it
         heard, m (infinite where fewer than enough beacons).
+    fence : with a geofence (``Scenario.fence_margin_m``), ``margin_m``, the moves the
+        autopilot pulled back to it (``clipped_moves``) and the moves whose straight
+        segment still leaves it, possible only around a non-convex region
+        (``segments_outside``); None without a fence.
     faults : with any fault on (:mod:`sedmag.world.faults`), what the faults did and what was
         left (the metrics' ``faults`` object, docs/faults.md); None without faults. With
         dead sensors, ``localized_ratio``, ``failure_ratio`` and ``beacons_per_sensor``
@@ -135,6 +139,7 @@ class MissionResult:
     sectors: tuple[tuple[tuple[float, float], ...], ...] = field(default=(), repr=False)
     crlb_m: np.ndarray | None = field(repr=False, default=None)
     faults: dict[str, Any] | None = None
+    fence: dict[str, Any] | None = None
 
     def metrics(self) -> dict[str, Any]:
         """The metrics JSON object (SPEC section 7), JSON-safe (NaN becomes null)."""
@@ -163,6 +168,8 @@ class MissionResult:
         out["sedmag_version"] = __version__
         if self.faults is not None:  # only with faults: fault-free metrics are unchanged
             out["faults"] = self.faults
+        if self.fence is not None:  # only with a geofence, likewise
+            out["fence"] = self.fence
         return out
 
     def metrics_json(self) -> str:

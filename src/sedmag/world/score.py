@@ -63,7 +63,11 @@ def mission_result(scenario: Scenario, planner: Planner, seed: int, world: World
         ids=deployment.ids, true_positions=deployment.positions, estimates=estimates,
         localized=world.localized.copy(), beacons_received=received,
         links=world.true_links, region=vertices(deployment.region), trace=tuple(trace),
-        sectors=tuple(b.sector for b in briefs), crlb_m=bound, faults=fault_facts)
+        sectors=tuple(b.sector for b in briefs), crlb_m=bound, faults=fault_facts,
+        fence=None if scenario.fence_margin_m is None else {
+            "margin_m": scenario.fence_margin_m,
+            "clipped_moves": sum(d.fence_clips for d in drones),
+            "segments_outside": sum(d.fence_cuts for d in drones)})
 
 
 def _components(links: csr_matrix, keep: np.ndarray) -> int:
