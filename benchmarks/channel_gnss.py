@@ -25,6 +25,7 @@ from scipy import stats
 
 from sedmag import Scenario, get_planner, run_mission
 from sedmag.core.config import DroneConfig, radio_preset
+from sedmag.core.errors import PlannerError
 from sedmag.planners import planner_names
 
 SIDE_M = 570.0
@@ -33,16 +34,24 @@ GNSS_SIGMAS_M = (0.0, 1.0, 3.0)
 
 
 def mission(planner: str, altitude: float, gnss: float, seed: int) -> tuple[float, float]:
-    """(localized ratio, RMSE m) of one mission."""
+    """(localized ratio, RMSE m) of one mission; (NaN, NaN) if the planner broke the
+    protocol (counted in the table as a crash, a planner bug to fix)."""
     region = ((0.0, 0.0), (SIDE_M, 0.0), (SIDE_M, SIDE_M), (0.0, SIDE_M))
     scenario = Scenario(sensors=240, region=region,
                         radio=radio_preset("cc2420-0dbm", channel="a2g"),
                         drone=DroneConfig(altitude_m=altitude, gnss_sigma_m=gnss))
-    result = run_mission(scenario, get_planner(planner), seed=seed)
+    try:
+        result = run_mission(scenario, get_planner(planner), seed=seed)
+    except PlannerError:
+        return math.nan, math.nan
     return result.localized_ratio, result.rmse_m
 
 
 def _cell(values: list[tuple[float, float]]) -> str:
+    crashed = sum(math.isnan(v[0]) for v in values)
+    if crashed:
+        return f"{crashed} crashed" + (", " + _cell([v for v in values if not math.isnan(v[0])])
+                                       if crashed < len(values) else "")
     loc = statistics.mean(v[0] for v in values)
     rmse = [v[1] for v in values if math.isfinite(v[1])]
     if not rmse:
