@@ -82,6 +82,22 @@ def _real_world_outputs(rw: dict[str, Any], origin: tuple[float, float] | None,
     return out
 
 
+#: The geofence margin of a geographic mission unless told otherwise, m: a few metres of
+#: room beyond the region, as a pilot would draw the fence around a field.
+GEO_FENCE_MARGIN_M = 5.0
+
+
+def _fence_margin(rw: dict[str, Any], origin: tuple[float, float] | None) -> float | None:
+    """``--fence-margin``, ``--no-fence``, or the default (5 m with a geographic frame)."""
+    if rw["no_fence"]:
+        if rw["fence_margin_m"] is not None:
+            raise click.UsageError("give --fence-margin or --no-fence, not both")
+        return None
+    if rw["fence_margin_m"] is not None:
+        return float(rw["fence_margin_m"])
+    return GEO_FENCE_MARGIN_M if origin is not None else None
+
+
 def _constant(content: str | bytes) -> Callable[[], str | bytes]:
     return lambda: content
 
@@ -124,6 +140,12 @@ def _real_world_options(command: Any) -> Any:
                      help="Write a MAVLink 'QGC WPL 110' waypoint file (one per drone)."),
         click.option("--qgc-plan", type=click.Path(), default=None,
                      help="Write a QGroundControl .plan file (one per drone)."),
+        click.option("--fence-margin", "fence_margin_m", type=float, default=None,
+                     metavar="M", help="Keep every move inside the region grown by M m "
+                     "(the flight files' geofence). Default: 5 m for a mission with a "
+                     "geographic frame, none (the paper's open sky) otherwise."),
+        click.option("--no-fence", "no_fence", is_flag=True,
+                     help="No geofence, even for a geographic mission."),
         click.option("--max-items", "max_items", type=click.IntRange(min=2),
                      default=DEFAULT_MAX_ITEMS, show_default=True,
                      help="Most mission items per WPL / .plan file; a longer mission is "
@@ -179,8 +201,8 @@ def _real_world_setup(rw: dict[str, Any], deployment: str | None, region: _Verti
               help="The one seed of every random draw (an integer >= 0).")
 @scenario_options("deployment", "layout", "region_size", "region_text", "sigma_db",
                   "altitude_m", "radio_preset", "tx_power_dbm", "sensitivity_dbm",
-                  "exponent", "speed_mps", "reception", "min_beacons", "planner_options",
-                  "oracle")
+                  "exponent", "speed_mps", "gnss_sigma_m", "channel", "a2g_environment",
+                  "reception", "min_beacons", "planner_options", "oracle")
 @fault_options
 @click.option("--json", "json_path", type=click.Path(), default=None,
               help="Write the metrics JSON here.")
@@ -196,6 +218,7 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         region_text: str | None, sigma_db: float,
         altitude_m: float, radio_preset: str, tx_power_dbm: float | None,
         sensitivity_dbm: float | None, exponent: float | None, speed_mps: float,
+        gnss_sigma_m: float, channel: str, a2g_environment: str,
         reception: str, min_beacons: int,
         planner_options: tuple[str, ...], oracle: bool,
         json_path: str | None, trace_path: str | None, plot_path: str | None,
@@ -247,13 +270,15 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         drones=drones,
         radio=radio_preset_config(radio_preset, tx_power_dbm=tx_power_dbm,
                                   sensitivity_dbm=sensitivity_dbm, exponent=exponent,
-                                  sigma_db=sigma_db, reception=reception),
+                                  sigma_db=sigma_db, reception=reception,
+                                  channel=channel, a2g_environment=a2g_environment),
         drone=DroneConfig(altitude_m=altitude_m, speed_mps=speed_mps,
+                          gnss_sigma_m=gnss_sigma_m,
                           energy_model=real_world["energy_model"],
                           beacon_hover_s=real_world["beacon_hover_s"],
                           rotary_wing=RotaryWing(accel_mps2=real_world["accel_mps2"])),
         localization=LocalizationConfig(min_beacons=min_beacons), origin=origin,
-        oracle=oracle, **faults)
+        fence_margin_m=_fence_margin(real_world, origin), oracle=oracle, **faults)
     with _mission_progress(enabled=not quiet and _stderr_is_terminal()) as progress:
         result_box.append(run_mission(scenario, planner, seed=seed, progress=progress))
     late = _real_world_outputs(real_world, origin, result())

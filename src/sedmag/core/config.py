@@ -17,7 +17,7 @@ from typing import ClassVar
 import numpy as np
 
 from sedmag.core.errors import ConfigError, ConfigTypeError
-from sedmag.core.pathloss import range_for_power
+from sedmag.core.pathloss import A2G_ENVIRONMENTS, range_for_power
 from sedmag.core.validation import Interval, Limit, OneOf, check_fields
 
 __all__ = ["RadioConfig", "DroneConfig", "RotaryWing", "ENERGY_MODELS", "LocalizationConfig",
@@ -32,6 +32,9 @@ DEFAULT_REGION: tuple[tuple[float, float], ...] = ((0.0, 0.0), (100.0, 0.0), (10
 
 #: Reception models of :class:`RadioConfig` (see its ``reception`` attribute).
 RECEPTION_MODELS = ("measured", "disk")
+
+#: Beacon channels of :class:`RadioConfig` (see its ``channel`` attribute).
+CHANNELS = ("paper", "a2g")
 
 #: The largest field a mission accepts (generated or loaded), sensors. Missions are
 #: measured up to 1e6 sensors (docs/scale.md: 100 drones on a uniform field at the
@@ -157,6 +160,17 @@ class RadioConfig:
         default is sqrt(3); pass 3.0 to read it as a standard deviation.
     two_slope : use the standard's two-slope form (free space, 40.2 + 20 log10 d, up to
         8 m) instead of eq. 12 at all distances.
+    channel : the drone-to-sensor channel of beacons. ``"paper"`` (default): the law above
+        with shadowing ``sigma_db``, as for sensor-to-sensor links. ``"a2g"``: the
+        air-to-ground model of Al-Hourani et al. 2014 (:mod:`sedmag.physics.radio`): free
+        space (40.2 + 20 log10 d dB at 2.4 GHz) plus an excess loss per link state, line
+        of sight with a probability that grows with the elevation angle, shadowing
+        ``sigma_db`` in line of sight and ``nlos_sigma_db`` without; a sensor turns RSS
+        into distance by the line-of-sight law. Hello links stay on the law above.
+    a2g_environment : ``suburban``, ``urban``, ``dense-urban`` or ``highrise-urban``
+        (the parameters of :data:`sedmag.core.pathloss.A2G_ENVIRONMENTS`).
+    nlos_sigma_db : shadowing without line of sight, dB (5.3: the upper end of the
+        2.8-5.3 dB measured over suburban and open fields, Khawaja et al. 2017).
     reception : who hears a transmission. ``"measured"`` (default): a receiver hears it
         iff the RSS it measures (the same shadowed draw from which it reports its
         distance) is at least the sensitivity, so the set of hearers tells a planner
@@ -173,6 +187,9 @@ class RadioConfig:
     sigma_db: float = math.sqrt(3.0)
     two_slope: bool = False
     reception: str = "measured"
+    channel: str = "paper"
+    a2g_environment: str = "suburban"
+    nlos_sigma_db: float = 5.3
 
     limits: ClassVar[dict[str, Limit]] = {
         "tx_power_dbm": Interval(-100, 30, unit="dBm"),
@@ -182,6 +199,9 @@ class RadioConfig:
         "exponent": Interval(1, 10, unit=""),
         "sigma_db": Interval(0, MAX_SIGMA_DB, unit="dB"),
         "reception": OneOf(RECEPTION_MODELS),
+        "channel": OneOf(CHANNELS),
+        "a2g_environment": OneOf(tuple(A2G_ENVIRONMENTS)),
+        "nlos_sigma_db": Interval(0, MAX_SIGMA_DB, unit="dB"),
     }
 
     def __post_init__(self) -> None:
@@ -329,8 +349,13 @@ class DroneConfig:
         always computed.
     rotary_wing : the rotary-wing model's parameters (Zeng et al.'s Table I).
     beacon_hover_s : time the drone hovers at each beacon, s, charged at hover power by
-        the rotary-wing model and written as the loiter time of beacon points in flight
+        the rotary-wing model and written as the hold time of beacon points in flight
         files. ``None``: the beacon airtime ``t_b``.
+    gnss_sigma_m : standard deviation of the drone's own position error per axis, m
+        (GNSS: about 1-3 m, RTK about 0.02 m; 0, the paper's perfect knowledge, by
+        default). Each beacon is sent from the true position, which is the reported one
+        plus an independent N(0, sigma^2) draw per axis; the beacon carries, and the
+        planner knows, only the reported position (docs/real-world.md).
     """
 
     altitude_m: float = 1.0
@@ -342,6 +367,7 @@ class DroneConfig:
     energy_model: str = "paper"
     rotary_wing: RotaryWing = field(default_factory=RotaryWing)
     beacon_hover_s: float | None = None
+    gnss_sigma_m: float = 0.0
 
     limits: ClassVar[dict[str, Limit]] = {
         "altitude_m": Interval(0, None, unit="m"),
@@ -352,6 +378,7 @@ class DroneConfig:
         "max_range_m": Interval(0, MAX_COORDINATE_M, closed="right", unit="m"),
         "energy_model": OneOf(ENERGY_MODELS),
         "beacon_hover_s": Interval(0, 3600, unit="s"),
+        "gnss_sigma_m": Interval(0, 100, unit="m"),
     }
 
     def __post_init__(self) -> None:
@@ -428,6 +455,10 @@ class Scenario:
     oracle : also compute the reference path ``path_oracle_m`` from the true positions
         (:mod:`sedmag.world.oracle`, docs/bounds.md; seconds per mission, so off by
         default). It changes no draw and nothing a planner sees.
+    fence_margin_m : the geofence, m: every move is kept inside the region grown by this
+        margin (a target outside is pulled back to the fence; :mod:`sedmag.world.flight`).
+        ``None``: no fence, the paper's open sky (``sedmag run`` sets 5 m for missions
+        with a geographic frame; docs/real-world.md).
     """
 
     sensors: int = 240
@@ -446,11 +477,13 @@ class Scenario:
     drone_failure: tuple[int, float] | None = None
     battery_j: float | None = None
     oracle: bool = False
+    fence_margin_m: float | None = None
 
     limits: ClassVar[dict[str, Limit]] = {
         "beacon_loss": Interval(0, 1, closed="left", unit=""),
         "dead_sensors": Interval(0, 1, closed="left", unit=""),
         "battery_j": Interval(0, None, closed="neither", unit="J"),
+        "fence_margin_m": Interval(0, MAX_COORDINATE_M, unit="m"),
         "sensors": Interval(1, MAX_SENSORS),
         "density_per_m2": Interval(0, None, closed="neither", unit="sensors/m^2"),
         "layout": OneOf(LAYOUTS),

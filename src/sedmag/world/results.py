@@ -113,6 +113,10 @@ class MissionResult:
         metrics' ``path_lower_bound_m``. None without those.
     path_oracle_m : the length of the reference path of :mod:`sedmag.world.oracle`, m,
         when the scenario asked for it (``oracle=True``), else None.
+    fence : with a geofence (``Scenario.fence_margin_m``), ``margin_m``, the moves the
+        autopilot pulled back to it (``clipped_moves``) and the moves whose straight
+        segment still leaves it, possible only around a non-convex region
+        (``segments_outside``); None without a fence.
     faults : with any fault on (:mod:`sedmag.world.faults`), what the faults did and what was
         left (the metrics' ``faults`` object, docs/faults.md); None without faults. With
         dead sensors, ``localized_ratio``, ``failure_ratio`` and ``beacons_per_sensor``
@@ -155,6 +159,7 @@ class MissionResult:
     bound_region: Any = field(default=None, repr=False)
     starts: tuple[tuple[float, float], ...] = field(default=(), repr=False)
     live: np.ndarray | None = field(default=None, repr=False)
+    fence: dict[str, Any] | None = None
 
     @functools.cached_property
     def path_bound(self) -> PathBound | None:
@@ -196,6 +201,8 @@ class MissionResult:
         out["sedmag_version"] = __version__
         if self.faults is not None:  # only with faults: fault-free metrics are unchanged
             out["faults"] = self.faults
+        if self.fence is not None:  # only with a geofence, likewise
+            out["fence"] = self.fence
         return out
 
     def _yardstick(self) -> dict[str, float | None]:

@@ -73,7 +73,11 @@ def mission_result(scenario: Scenario, planner: Planner, seed: int, world: World
         links=world.true_links, region=vertices(deployment.region), trace=tuple(trace),
         sectors=tuple(b.sector for b in briefs), crlb_m=bound, faults=fault_facts,
         path_oracle_m=oracle_m, bound_region=deployment.region, starts=starts,
-        live=live.copy())
+        live=live.copy(),
+        fence=None if scenario.fence_margin_m is None else {
+            "margin_m": scenario.fence_margin_m,
+            "clipped_moves": sum(d.fence_clips for d in drones),
+            "segments_outside": sum(d.fence_cuts for d in drones)})
 
 
 def _components(links: csr_matrix, keep: np.ndarray) -> int:
@@ -155,8 +159,12 @@ def _scenario_summary(scenario: Scenario, deployment: Deployment) -> dict[str, A
         "beacon_airtime_s": scenario.drone.beacon_airtime_s,
         "sigma_db": scenario.radio.sigma_db,
         "reception": scenario.radio.reception,
+        "channel": scenario.radio.channel,
+        "a2g_environment": scenario.radio.a2g_environment
+        if scenario.radio.channel == "a2g" else None,
         "min_beacons": scenario.localization.min_beacons,
         "energy_model": scenario.drone.energy_model,
         "beacon_hover_s": scenario.drone.hover_s,
+        "gnss_sigma_m": scenario.drone.gnss_sigma_m,
         **({} if scenario.origin is None else {"origin": list(scenario.origin)}),
     }
