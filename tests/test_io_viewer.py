@@ -135,3 +135,17 @@ def test_the_probe_catches_a_broken_page(tmp_path):
                           "<script>undefinedFunction()</script></body></html>", tmp_path)
     assert seen["errors"] and seen["plotly"] == "undefined"
     assert _console_errors(stderr)
+
+
+def test_beacon_points_lie_small_and_translucent_under_the_sensors(two_drones):
+    fig = viewer_figure(two_drones)
+    names = [t.name for t in fig.data]
+    beacon = [k for k, n in enumerate(names) if n.endswith("beacon points")]
+    sensors = names.index("sensor (true)")
+    assert beacon and max(beacon) < sensors  # drawn first: under the sensors
+    for k in beacon:
+        assert fig.data[k].opacity < 0.5 and fig.data[k].marker.size <= 5
+    toggle = fig.layout.updatemenus[-1]
+    show, hide = toggle.buttons
+    assert show.args == ({"visible": True}, tuple(beacon))
+    assert hide.args == ({"visible": False}, tuple(beacon))

@@ -6,6 +6,7 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import pytest  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
 from sedmag import Scenario, get_planner, run_mission  # noqa: E402
@@ -41,4 +42,49 @@ def test_a_multi_drone_plot_names_each_drone_and_draws_its_sector():
                f"{stats.latency_s:.0f} s" in labels
     dotted = [line for line in ax.get_lines() if line.get_linestyle() == ":"]
     assert len(dotted) == 3  # one outline per sector
+    plt.close(fig)
+
+
+def test_energies_read_in_kj_and_wh_above_10_kj():
+    from sedmag.io.plots import format_energy
+
+    assert format_energy(752700.7) == "752.7 kJ (209.1 Wh)"
+    assert format_energy(9999.94) == "9999.9 J"
+    assert format_energy(10_000.0) == "10.0 kJ (2.8 Wh)"
+    assert format_energy(float("nan")) == "n/a"
+
+
+def test_a_geographic_mission_is_drawn_in_degrees_with_a_scale_bar_and_north():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
+
+    from sedmag import Scenario, get_planner, run_mission
+    from sedmag.field.frame import LocalFrame
+    from sedmag.io.plots import plot_mission
+
+    origin = (52.2053, 0.1218)
+    result = run_mission(Scenario(sensors=40, region=((0.0, 0.0), (200.0, 0.0), (200.0, 150.0),
+                                                      (0.0, 150.0)), origin=origin),
+                         get_planner("zcurve"), seed=1)
+    fig, ax = plt.subplots()
+    plot_mission(result, ax)
+    fig.canvas.draw()
+    assert ax.get_xlabel().startswith("longitude") and ax.get_ylabel().startswith("latitude")
+    frame = LocalFrame(*origin)
+    y0, y1 = ax.get_ylim()
+    fmt = ax.xaxis.get_major_formatter()
+    lon = float(fmt(100.0, 0))
+    assert lon == pytest.approx(float(frame.to_wgs84(100.0, (y0 + y1) / 2)[0]), abs=1e-5)
+    lat = float(ax.yaxis.get_major_formatter()(0.0, 0))
+    assert lat == pytest.approx(origin[0], abs=1e-5)
+    bars = [a for a in ax.artists if isinstance(a, AnchoredSizeBar)]
+    assert len(bars) == 1 and bars[0].txt_label.get_text() in ("50 m", "20 m", "100 m")
+    assert any(t.get_text() == "N" for t in ax.texts)
+    plt.close(fig)
+    fig, ax = plt.subplots()  # a planar mission stays in metres
+    plot_mission(run_mission(Scenario(sensors=40), get_planner("zcurve"), seed=1), ax)
+    assert ax.get_xlabel() == "x (m)" and not ax.artists
     plt.close(fig)

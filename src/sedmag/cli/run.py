@@ -319,6 +319,7 @@ def _mission_progress(*, enabled: bool) -> Iterator[Callable[[int, int], None] |
 
 
 def _metrics_table(result: MissionResult) -> str:
+    from sedmag.io.plots import format_energy
     m = result.metrics()
     rows = [(k, v) for k, v in m.items()
             if k not in ("per_drone", "scenario", "planner_info", "faults")]
@@ -337,7 +338,8 @@ def _metrics_table(result: MissionResult) -> str:
     if len(result.per_drone) > 1:
         for i, d in enumerate(result.per_drone):
             lines.append(f"{'drone ' + str(i):<{width}}  path {d.path_length_m:.1f} m, "
-                         f"{d.beacon_points} beacons, {d.energy_j:.2f} J, {d.latency_s:.1f} s")
+                         f"{d.beacon_points} beacons, {format_energy(d.energy_j)}, "
+                         f"{d.latency_s:.1f} s")
     return "\n".join(lines)
 
 

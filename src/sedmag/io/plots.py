@@ -13,7 +13,7 @@ from scipy.sparse import triu
 
 from sedmag.world.results import MissionResult
 
-__all__ = ["figure_png", "plot_mission", "plot_split", "plot_sweep", "save_figure"]
+__all__ = ["format_energy", "figure_png", "plot_mission", "plot_split", "plot_sweep", "save_figure"]
 
 #: Panel titles of :func:`plot_sweep`, by metric.
 SWEEP_LABELS = {
@@ -117,15 +117,62 @@ def plot_mission(result: MissionResult, ax: Any = None, *, number_waypoints: boo
         title = (f"{result.planner}: {result.sensors} sensors, localized "
                  f"{100 * result.localized_ratio:.1f}%, RMSE {rmse}, path "
                  f"{result.path_length_m:.0f} m, {result.beacon_points} beacons, "
-                 f"{result.energy_j:.1f} J ({result.scenario.get('energy_model', 'paper')} model)")
+                 f"{format_energy(result.energy_j)} "
+                 f"({result.scenario.get('energy_model', 'paper')} model)")
     ax.set_title(title, fontsize=9)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
+    origin = result.scenario.get("origin")
+    if origin is not None:
+        _geographic_axes(ax, tuple(origin))
     # outside the axes, so that it never covers sensors or the path
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, framealpha=0.9,
               borderaxespad=0.0)
     return ax
+
+
+def format_energy(joules: float) -> str:
+    """An energy for people: J below 10 kJ, else kJ with the watt-hours beside it
+    (752700.7 J reads "752.7 kJ (209.1 Wh)")."""
+    if not np.isfinite(joules):
+        return "n/a"
+    if abs(joules) < 10_000:
+        return f"{joules:.1f} J"
+    return f"{joules / 1000:.1f} kJ ({joules / 3600:.1f} Wh)"
+
+
+def _geographic_axes(ax: Any, origin: tuple[float, float]) -> None:
+    """Label a local-metre plot in degrees (the frame's longitude along x at the plot's
+    middle, latitude along y), and add a scale bar and a north arrow. The plot stays in
+    metres, so shapes and distances are true; over a field of a few kilometres the
+    degrees read off the axes are within 1e-6 degrees (a few centimetres) of the exact
+    projection."""
+    from matplotlib.ticker import FuncFormatter
+    from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
+
+    from sedmag.field.frame import LocalFrame
+
+    frame = LocalFrame(*origin)
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    xm, ym = (x0 + x1) / 2, (y0 + y1) / 2
+    ax.xaxis.set_major_formatter(FuncFormatter(
+        lambda x, _: f"{float(frame.to_wgs84(x, ym)[0]):.5f}"))
+    ax.yaxis.set_major_formatter(FuncFormatter(
+        lambda y, _: f"{float(frame.to_wgs84(xm, y)[1]):.5f}"))
+    ax.tick_params(axis="x", labelrotation=30, labelsize=7)
+    ax.tick_params(axis="y", labelsize=7)
+    ax.set_xlabel("longitude (degrees east)")
+    ax.set_ylabel("latitude (degrees north)")
+    width = x1 - x0
+    nice = float(10 ** np.floor(np.log10(max(width / 4, 1e-9))))
+    length = next(m * nice for m in (5, 2, 1) if m * nice <= width / 4)
+    ax.add_artist(AnchoredSizeBar(ax.transData, length, f"{length:g} m", "lower right",
+                                  pad=0.4, borderpad=0.6, sep=3, frameon=True,
+                                  size_vertical=width / 250, fontproperties={"size": 7}))
+    ax.annotate("N", xy=(0.95, 0.95), xytext=(0.95, 0.85), xycoords="axes fraction",
+                ha="center", va="center", fontsize=9, fontweight="bold",
+                arrowprops={"arrowstyle": "-|>", "color": "black", "lw": 1.2})
 
 
 def plot_sweep(summary: list[dict[str, Any]],

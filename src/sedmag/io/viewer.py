@@ -104,22 +104,25 @@ def viewer_figure(result: MissionResult, *, frame: LocalFrame | None = None) -> 
         fig.add_trace(go.Scatter(x=ex, y=ey, mode="lines", name="error",
                                  line={"color": "#d62728", "width": 1}, hoverinfo="skip"))
     text = np.array(_sensor_text(result, frame), dtype=object)
-    fig.add_trace(go.Scatter(x=truth[ok, 0], y=truth[ok, 1], mode="markers",
-                             name="sensor (true)", text=text[ok], hoverinfo="text",
-                             marker={"symbol": "circle-open", "size": 8, "color": "#2ca02c"}))
+    sensors = []  # drawn after the drones' paths and beacon points: on top of them
+    sensors.append(go.Scatter(x=truth[ok, 0], y=truth[ok, 1], mode="markers",
+                              name="sensor (true)", text=text[ok], hoverinfo="text",
+                              marker={"symbol": "circle-open", "size": 8,
+                                      "color": "#2ca02c"}))
     if (~ok).any():
-        fig.add_trace(go.Scatter(x=truth[~ok, 0], y=truth[~ok, 1], mode="markers",
-                                 name="unlocalized", text=text[~ok], hoverinfo="text",
-                                 marker={"symbol": "square-open", "size": 10,
-                                         "color": "black"}))
-    fig.add_trace(go.Scatter(x=est[ok, 0], y=est[ok, 1], mode="markers", name="estimate",
-                             text=text[ok], hoverinfo="text",
-                             marker={"symbol": "x", "size": 6, "color": "#d62728"}))
+        sensors.append(go.Scatter(x=truth[~ok, 0], y=truth[~ok, 1], mode="markers",
+                                  name="unlocalized", text=text[~ok], hoverinfo="text",
+                                  marker={"symbol": "square-open", "size": 10,
+                                          "color": "black"}))
+    sensors.append(go.Scatter(x=est[ok, 0], y=est[ok, 1], mode="markers", name="estimate",
+                              text=text[ok], hoverinfo="text",
+                              marker={"symbol": "x", "size": 6, "color": "#d62728"}))
     speed = float(result.scenario.get("speed_mps", 2.0))
     beacon_s = float(result.scenario.get("beacon_airtime_s", 20 * 8 / 250_000))
     paths = sorted(drone_paths(result).items())
     times = {d: flight_times_s(rows, speed, beacon_s) for d, rows in paths}
     t_end = max(float(t[-1]) for t in times.values())
+    beacon_traces: list[int] = []
     for d, rows in paths:
         xy = np.array([(r[0], r[1]) for r in rows])
         t = times[d]
@@ -149,8 +152,11 @@ def viewer_figure(result: MissionResult, *, frame: LocalFrame | None = None) -> 
                   + ("" if rows[k][3] is None else f", seeking {rows[k][3]}")
                   for k in np.flatnonzero(b)],
             hoverinfo="text",
-            marker={"symbol": "diamond", "size": 8, "color": t[b], "colorscale": "Viridis",
-                    "cmin": 0, "cmax": t_end, "line": {"color": colour, "width": 1.5}}))
+            # small and translucent, under the sensors: at 700 sensors they buried them
+            opacity=BEACON_OPACITY,
+            marker={"symbol": "diamond", "size": 5, "color": t[b], "colorscale": "Viridis",
+                    "cmin": 0, "cmax": t_end, "line": {"color": colour, "width": 0.5}}))
+        beacon_traces.append(len(fig.data) - 1)
         fig.add_trace(go.Scatter(x=[xy[0, 0]], y=[xy[0, 1]], mode="markers",
                                  name=f"drone {d} start", legendgroup=f"d{d}",
                                  hoverinfo="name",
@@ -159,7 +165,10 @@ def viewer_figure(result: MissionResult, *, frame: LocalFrame | None = None) -> 
                                  name=f"drone {d} end", legendgroup=f"d{d}", hoverinfo="name",
                                  marker={"symbol": "square", "size": 11, "color": colour,
                                          "line": {"color": "black", "width": 1}}))
+    for trace in sensors:
+        fig.add_trace(trace)
     _animate(fig, paths, times, t_end)
+    _beacon_toggle(fig, beacon_traces)
     title = (f"{result.planner}: {result.sensors} sensors, {result.drones} drone(s), seed "
              f"{result.seed}; localized {100 * result.localized_ratio:.1f} %, RMSE "
              + ("n/a" if not np.isfinite(result.rmse_m) else f"{result.rmse_m:.3f} m")
@@ -170,6 +179,20 @@ def viewer_figure(result: MissionResult, *, frame: LocalFrame | None = None) -> 
                       legend={"x": 1.02, "y": 1, "xanchor": "left"},
                       margin={"l": 60, "r": 20, "t": 110, "b": 120}, height=850)
     return fig
+
+
+#: Opacity of the beacon points, so that the sensors stay visible through them.
+BEACON_OPACITY = 0.35
+
+
+def _beacon_toggle(fig: Any, traces: list[int]) -> None:
+    """Buttons above the plot that show or hide every beacon point at once."""
+    fig.update_layout(updatemenus=[*fig.layout.updatemenus, {
+        "type": "buttons", "direction": "right", "x": 0.0, "xanchor": "left", "y": 1.12,
+        "yanchor": "bottom", "showactive": True, "buttons": [
+            {"label": "beacon points: show", "method": "restyle",
+             "args": [{"visible": True}, traces]},
+            {"label": "hide", "method": "restyle", "args": [{"visible": False}, traces]}]}])
 
 
 def _animate(fig: Any, paths: list[tuple[int, list[Any]]], times: dict[int, np.ndarray],
