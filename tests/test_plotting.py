@@ -88,3 +88,21 @@ def test_a_geographic_mission_is_drawn_in_degrees_with_a_scale_bar_and_north():
     plot_mission(run_mission(Scenario(sensors=40), get_planner("zcurve"), seed=1), ax)
     assert ax.get_xlabel() == "x (m)" and not ax.artists
     plt.close(fig)
+
+
+def test_a_basemap_is_refused_clearly_without_contextily_or_a_frame(tmp_path, capsys):
+    import importlib.util
+
+    from sedmag.cli import main
+
+    if importlib.util.find_spec("contextily") is not None:
+        pytest.skip("contextily is installed: the refusal cannot be seen")
+    png = tmp_path / "m.png"
+    for args, needle in ((["--origin", "52.2,0.12", "--plot", str(png)], "contextily"),
+                         (["--plot", str(png)], "geographic"),
+                         (["--origin", "52.2,0.12"], "--plot")):
+        with pytest.raises(SystemExit) as exc:
+            main(["run", "--sensors", "30", "--region-size", "40", "--basemap", *args])
+        err = capsys.readouterr().err.strip()
+        assert exc.value.code == 2 and err.count("\n") == 0 and needle in err
+        assert not png.exists()

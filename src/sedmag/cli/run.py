@@ -82,6 +82,21 @@ def _real_world_outputs(rw: dict[str, Any], origin: tuple[float, float] | None,
     return out
 
 
+def _check_basemap(origin: tuple[float, float] | None, plot_path: str | None) -> None:
+    """``--basemap`` needs a plot, a geographic frame and contextily: refused before any
+    work otherwise."""
+    import importlib.util
+
+    if plot_path is None:
+        raise click.UsageError("--basemap draws under --plot: give --plot FILE.png")
+    if origin is None:
+        raise click.UsageError("--basemap needs geographic coordinates: give --origin "
+                               "LAT,LON or --region-geojson FILE")
+    if importlib.util.find_spec("contextily") is None:
+        raise click.UsageError("--basemap needs contextily: pip install contextily (and a "
+                               "network to fetch the tiles)")
+
+
 #: The geofence margin of a geographic mission unless told otherwise, m: a few metres of
 #: room beyond the region, as a pilot would draw the fence around a field.
 GEO_FENCE_MARGIN_M = 5.0
@@ -144,6 +159,9 @@ def _real_world_options(command: Any) -> Any:
                      metavar="M", help="Keep every move inside the region grown by M m "
                      "(the flight files' geofence). Default: 5 m for a mission with a "
                      "geographic frame, none (the paper's open sky) otherwise."),
+        click.option("--basemap", "basemap", is_flag=True,
+                     help="Draw web map tiles under a geographic --plot (needs contextily "
+                          "and a network)."),
         click.option("--no-fence", "no_fence", is_flag=True,
                      help="No geofence, even for a geographic mission."),
         click.option("--max-items", "max_items", type=click.IntRange(min=2),
@@ -249,6 +267,8 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
                   (0.0, region_size))
     origin, region = _real_world_setup(real_world, deployment, region, drones,
                                        region_text is not None or region_size is not None)
+    if real_world["basemap"]:
+        _check_basemap(origin, plot_path)
     result_box: list[MissionResult] = []
 
     def result() -> MissionResult:
@@ -257,7 +277,8 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
     outputs = [Output(option, path, render, suffixes) for option, path, render, suffixes in (
         ("--json", json_path, lambda: result().metrics_json(), ()),
         ("--trace", trace_path, lambda: result().trace_csv(), ()),
-        ("--plot", plot_path, lambda: _render_plot(result()), FIGURE_SUFFIXES),
+        ("--plot", plot_path, lambda: _render_plot(result(), real_world["basemap"]),
+         FIGURE_SUFFIXES),
     ) if path is not None]
     inputs = {"--deployment": None if deployment is None else resolve_deployment(deployment),
               "--region-geojson": real_world["region_geojson"], "--config": config_path}
@@ -359,7 +380,7 @@ def _png(draw: Any, figsize: tuple[float, float]) -> bytes:
     return png
 
 
-def _render_plot(result: MissionResult) -> bytes:
+def _render_plot(result: MissionResult, basemap: bool = False) -> bytes:
     from sedmag.io.plots import plot_mission
 
-    return _png(lambda fig: plot_mission(result, fig.add_subplot()), (8, 8))
+    return _png(lambda fig: plot_mission(result, fig.add_subplot(), basemap=basemap), (8, 8))

@@ -58,8 +58,7 @@ class LocalFrame:
             raise ConfigError(f"origin longitude {self.lon} must lie in [-180, 180] degrees")
         from pyproj import CRS, Transformer
 
-        local = CRS.from_proj4(f"+proj=aeqd +lat_0={self.lat!r} +lon_0={self.lon!r} "
-                               f"+x_0=0 +y_0=0 +datum=WGS84 +units=m +no_defs")
+        local = CRS.from_proj4(self.local_crs)
         object.__setattr__(self, "_transformer",
                            Transformer.from_crs("EPSG:4326", local, always_xy=True))
 
@@ -67,6 +66,12 @@ class LocalFrame:
     def origin(self) -> tuple[float, float]:
         """(lat, lon), degrees."""
         return (self.lat, self.lon)
+
+    @property
+    def local_crs(self) -> str:
+        """The frame as a PROJ string (azimuthal equidistant about the origin, metres)."""
+        return (f"+proj=aeqd +lat_0={self.lat!r} +lon_0={self.lon!r} +x_0=0 +y_0=0 "
+                f"+datum=WGS84 +units=m +no_defs")
 
     def to_local(self, lon: Any, lat: Any) -> tuple[np.ndarray, np.ndarray]:
         """Degrees (lon, lat) -> local metres (x, y)."""

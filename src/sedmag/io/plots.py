@@ -11,9 +11,11 @@ from typing import Any
 import numpy as np
 from scipy.sparse import triu
 
+from sedmag.core.errors import ConfigError
 from sedmag.world.results import MissionResult
 
-__all__ = ["format_energy", "figure_png", "plot_mission", "plot_split", "plot_sweep", "save_figure"]
+__all__ = ["format_energy", "add_basemap", "figure_png", "plot_mission", "plot_split",
+           "plot_sweep", "save_figure"]
 
 #: Panel titles of :func:`plot_sweep`, by metric.
 SWEEP_LABELS = {
@@ -30,7 +32,8 @@ _DRONE_COLOURS = ("tab:blue", "tab:orange", "tab:purple", "tab:brown", "tab:pink
 
 
 def plot_mission(result: MissionResult, ax: Any = None, *, number_waypoints: bool = False,
-                 show_links: bool = True, title: str | None = None) -> Any:
+                 show_links: bool = True, title: str | None = None,
+                 basemap: bool = False) -> Any:
     """Draw one mission: region, sensor links, true and estimated positions, the drones'
     paths coloured by flight time (the flight order), beacon points, start and end
     markers; the legend sits outside the axes.
@@ -42,6 +45,8 @@ def plot_mission(result: MissionResult, ax: Any = None, *, number_waypoints: boo
     number_waypoints : write each beacon point's broadcast order beside it (paper Fig. 3).
     show_links : draw the sensor graph's links.
     title : axes title (default: planner name and headline metrics).
+    basemap : under a geographic mission, web map tiles through contextily (an optional
+        package, and the network): :func:`add_basemap`.
     """
     import matplotlib.pyplot as plt
     from matplotlib.collections import LineCollection
@@ -126,6 +131,11 @@ def plot_mission(result: MissionResult, ax: Any = None, *, number_waypoints: boo
     origin = result.scenario.get("origin")
     if origin is not None:
         _geographic_axes(ax, tuple(origin))
+        if basemap:
+            add_basemap(ax, tuple(origin))
+    elif basemap:
+        raise ConfigError("a basemap needs a geographic mission (--origin or "
+                          "--region-geojson)")
     # outside the axes, so that it never covers sensors or the path
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, framealpha=0.9,
               borderaxespad=0.0)
@@ -140,6 +150,27 @@ def format_energy(joules: float) -> str:
     if abs(joules) < 10_000:
         return f"{joules:.1f} J"
     return f"{joules / 1000:.1f} kJ ({joules / 3600:.1f} Wh)"
+
+
+def add_basemap(ax: Any, origin: tuple[float, float]) -> None:
+    """Web map tiles (OpenStreetMap through contextily) under a local-metre plot whose
+    frame has ``origin`` (lat, lon). contextily is optional: without it, a
+    :class:`~sedmag.core.errors.ConfigError` says how to install it; without a network the
+    tiles are skipped with a warning, and the plot is drawn without them."""
+    import warnings
+
+    try:
+        import contextily
+    except ImportError:
+        raise ConfigError("a basemap needs contextily: pip install contextily (and a "
+                          "network to fetch the tiles)") from None
+    from sedmag.field.frame import LocalFrame
+
+    crs = LocalFrame(*origin).local_crs
+    try:
+        contextily.add_basemap(ax, crs=crs, attribution_size=6, zorder=-1)
+    except Exception as exc:  # no network, a tile server down: the plot is still right
+        warnings.warn(f"basemap not drawn: {type(exc).__name__}: {exc}", stacklevel=2)
 
 
 def _geographic_axes(ax: Any, origin: tuple[float, float]) -> None:
