@@ -150,3 +150,11 @@ def test_the_radio_changes_the_mission(tmp_path):
     assert louder["scenario"]["sensor_range_m"] > paper["scenario"]["sensor_range_m"]
     assert louder["path_length_m"] != paper["path_length_m"]
     assert math.isfinite(louder["rmse_m"])
+
+
+def test_the_metrics_table_prints_the_range_and_the_altitude(capsys):
+    main(["run", "--sensors", "40", "--region-size", "150", "--seed", "4",
+          "--radio-preset", "cc2420-0dbm", "--altitude", "20"])
+    out = capsys.readouterr().out
+    assert "scenario.sensor_range_m" in out and "72.05" in out
+    assert "scenario.altitude_m" in out

@@ -344,6 +344,7 @@ def _metrics_table(result: MissionResult) -> str:
     m = result.metrics()
     rows = [(k, v) for k, v in m.items()
             if k not in ("per_drone", "scenario", "planner_info", "faults")]
+    rows += [(f"scenario.{k}", m["scenario"][k]) for k in ("sensor_range_m", "altitude_m")]
     rows += [(f"planner_info.{k}", v) for k, v in m["planner_info"].items()]
     rows += [(f"faults.{k}", m["faults"][k]) for k in (
         "dead_sensors", "sensors_remaining", "receptions_lost", "drones_failed",
