@@ -25,16 +25,39 @@ from typing import Any
 import pytest
 
 from sedmag import Scenario, get_planner, run_mission
+from sedmag.core.config import DroneConfig
 from sedmag.checks import without_wall_times
 from sedmag.planners import planner_names
 
 GOLDEN = pathlib.Path(__file__).parent / "golden" / "metrics.json"
 SEEDS = (0, 1)
-SCENARIO = Scenario(sensors=60, region=((0.0, 0.0), (60.0, 0.0), (60.0, 60.0), (0.0, 60.0)))
+SQUARE_60 = ((0.0, 0.0), (60.0, 0.0), (60.0, 60.0), (0.0, 60.0))
+SCENARIO = Scenario(sensors=60, region=SQUARE_60)
+
+#: Missions beyond the single-drone, fault-free, paper-energy one, keyed ``NAME@SEED:VARIANT``:
+#: an independent review slipped a bug past the suite that made a 6-drone balanced
+#: mission fly 19 % farther, because the table held none of these.
+VARIANTS: dict[str, Scenario] = {
+    "6drones": Scenario(sensors=120, drones=6,
+                        region=((0.0, 0.0), (80.0, 0.0), (80.0, 80.0), (0.0, 80.0))),
+    "faults": Scenario(sensors=60, region=SQUARE_60, beacon_loss=0.2, dead_sensors=0.1,
+                       battery_j=400.0),
+    "rotary": Scenario(sensors=60, region=SQUARE_60,
+                       drone=DroneConfig(energy_model="rotary-wing", beacon_hover_s=1.0)),
+}
 
 
-def _measure(name: str, seed: int) -> dict[str, Any]:
-    return without_wall_times(run_mission(SCENARIO, get_planner(name), seed=seed).metrics())
+def _scenario(variant: str) -> Scenario:
+    return SCENARIO if not variant else VARIANTS[variant]
+
+
+def _key(name: str, seed: int, variant: str = "") -> str:
+    return f"{name}@{seed}" + (f":{variant}" if variant else "")
+
+
+def _measure(name: str, seed: int, variant: str = "") -> dict[str, Any]:
+    return without_wall_times(run_mission(_scenario(variant), get_planner(name),
+                                          seed=seed).metrics())
 
 
 def _differences(want: Any, got: Any, where: str = "") -> list[str]:
@@ -56,18 +79,20 @@ def _differences(want: Any, got: Any, where: str = "") -> list[str]:
 @functools.cache
 def _golden() -> dict[str, Any]:
     if os.environ.get("SEDMAG_REGEN_GOLDEN"):
-        table = {f"{n}@{s}": _measure(n, s) for n in planner_names() for s in SEEDS}
+        table = {_key(n, s, v): _measure(n, s, v) for n in planner_names() for s in SEEDS
+                 for v in ("", *VARIANTS)}
         GOLDEN.write_text(json.dumps(table, indent=1, sort_keys=True) + "\n")
     return json.loads(GOLDEN.read_text())
 
 
+@pytest.mark.parametrize("variant", ["", *VARIANTS])
 @pytest.mark.parametrize("name", planner_names())
-def test_metrics_equal_the_golden_table(name):
+def test_metrics_equal_the_golden_table(name, variant):
     golden = _golden()
     for seed in SEEDS:
-        key = f"{name}@{seed}"
+        key = _key(name, seed, variant)
         assert key in golden, f"{key} has no golden metrics: regenerate (see module doc)"
-        diff = _differences(golden[key], _measure(name, seed))
+        diff = _differences(golden[key], _measure(name, seed, variant))
         assert not diff, f"{key} changed:\n" + "\n".join(sorted(diff)[:20])
 
 
