@@ -43,6 +43,7 @@ def reproduce(study_name: str | None, list_: bool, out_dir: str | None, workers:
     """Run a study (a shipped name or a .toml file) into a resumable store under
     --out and write --out/report.md; rerun the same command to resume."""
     from sedmag.study.files import load_study, study_names
+    from sedmag.study.journal import row_identity
     from sedmag.study.report import build_report
     from sedmag.study.runner import run_study
     from sedmag.study.store import provenance, read_rows
@@ -62,8 +63,10 @@ def reproduce(study_name: str | None, list_: bool, out_dir: str | None, workers:
                                                   else []))
     rate = ""
     if report_only:
-        rows = read_rows(out / "store", study.definition())  # works while a run appends
-        total = len(study.tasks())
+        tasks = study.tasks()
+        rows = read_rows(out / "store", study.definition(),  # works while a run appends
+                         {t.task_id: row_identity(t) for t in tasks})
+        total = len(tasks)
     else:
         try:
             summary = run_study(study, out / "store", workers=workers, scheduler=scheduler,

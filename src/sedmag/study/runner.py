@@ -19,6 +19,7 @@ from typing import Any
 
 from sedmag.core.errors import SedmagError
 from sedmag.study.executors import Executor, Interrupted, make_executor
+from sedmag.study.journal import row_identity
 from sedmag.study.spec import Study
 from sedmag.study.store import Store, provenance
 from sedmag.study.tasks import MissionTask
@@ -123,7 +124,9 @@ def run_study(study: Study, store_dir: str | Path, *, workers: int = 2,
 
     tasks = study.tasks(provenance())
     by_id = {t.task_id: t for t in tasks}
-    with Store.open(store_dir, study.definition(), restart=restart) as store:
+    expected = {t.task_id: row_identity(t) for t in tasks}
+    with Store.open(store_dir, study.definition(), restart=restart,
+                    expected=expected) as store:
         missing = [t for t in tasks if t.task_id not in store.rows]
         executor = make_executor(workers, scheduler)
         before = len(tasks) - len(missing)

@@ -11,10 +11,12 @@ Why JSON lines as the journal and Parquet as the export: a Parquet file cannot b
 appended to, so one row per finished mission would mean one file per mission or a
 rewrite per mission; a JSON line is one ``write`` + ``flush`` + ``fsync``, and a torn last
 line (the process killed mid-write) is detected and dropped when the store is opened.
-JSON keeps floats exactly (shortest round-trip repr), so rows are byte-identical for any
-executor. The Parquet export, written atomically after every run, is what
-``pandas.read_parquet`` opens with the schema of :data:`~sedmag.study.tasks.ROW_SCHEMA`
-(``pandas.read_json(path, lines=True)`` reads the journal too, with inferred types).
+Every row read back is checked against the row schema and the study's identity
+(:mod:`sedmag.study.journal`). JSON keeps floats exactly (shortest round-trip repr), so
+rows are byte-identical for any executor. The Parquet export, written atomically after
+every run, is what ``pandas.read_parquet`` opens with the schema of
+:data:`~sedmag.study.tasks.ROW_SCHEMA` (``pandas.read_json(path, lines=True)`` reads the
+journal too, with inferred types).
 """
 
 from __future__ import annotations
@@ -30,16 +32,13 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-from sedmag.core.errors import SedmagError
+from sedmag.study.journal import StoreError, read_journal, read_manifest
 from sedmag.study.tasks import ROW_SCHEMA, WALL_TIME_FIELDS
 
-__all__ = ["Store", "StoreError", "canonical_rows", "provenance", "read_rows"]
+__all__ = ["Store", "StoreError", "canonical_rows", "definition_sha256", "provenance",
+           "read_rows"]
 
 _ARROW_TYPES = {"str": "string", "int": "int64", "float": "float64", "bool": "bool"}
-
-
-class StoreError(SedmagError):
-    """A store that cannot be used as asked (other study, in use, corrupt)."""
 
 
 def provenance() -> dict[str, str | None]:
@@ -92,14 +91,21 @@ class Store:
 
     @classmethod
     def open(cls, path: str | Path, definition: Mapping[str, Any], *,
-             restart: bool = False) -> Store:
+             restart: bool = False,
+             expected: Mapping[str, Mapping[str, Any]] | None = None) -> Store:
         """Open (or create) the store at ``path`` for the study ``definition``.
+
+        ``expected`` maps the study's task ids to their
+        :func:`~sedmag.study.journal.row_identity`: every row of the journal must be one
+        of them (``None``: the rows' schema is checked, not their identity).
 
         Raises
         ------
         StoreError
             If another process holds the store, if it belongs to another definition
-            (unless ``restart``, which empties it), or if the journal is corrupt.
+            (unless ``restart``, which empties it), if its manifest is damaged or missing
+            while the journal holds missions, or if a journal row is damaged or not one of
+            ``expected`` (:mod:`sedmag.study.journal`).
         """
         path = Path(path)
         path.mkdir(parents=True, exist_ok=True)
@@ -110,31 +116,34 @@ class Store:
             os.close(fd)
             raise StoreError(f"store {path} is in use by another sedmag process") from None
         try:
-            manifest, rows = cls._load(path, definition, restart)
+            manifest, rows = cls._load(path, definition, restart, expected)
         except BaseException:
             os.close(fd)
             raise
         return cls(path, fd, manifest, rows)
 
     @staticmethod
-    def _load(path: Path, definition: Mapping[str, Any],
-              restart: bool) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
-        text = json.dumps(definition, sort_keys=True, separators=(",", ":"))
-        digest = hashlib.sha256(text.encode()).hexdigest()
+    def _load(path: Path, definition: Mapping[str, Any], restart: bool,
+              expected: Mapping[str, Mapping[str, Any]] | None,
+              ) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+        digest = definition_sha256(definition)
         mpath, jpath = path / "manifest.json", path / "missions.jsonl"
-        if mpath.exists() and not restart:
-            try:
-                manifest = json.loads(mpath.read_text())
-            except (OSError, json.JSONDecodeError):
-                raise StoreError(f"store {path}: manifest.json is unreadable; rerun with "
-                                 f"--restart to start over") from None
-            if manifest.get("definition_sha256") != digest:
+        if not restart and mpath.exists():
+            manifest = read_manifest(mpath, _count_lines(jpath))
+            if manifest["definition_sha256"] != digest:
                 raise StoreError(
                     f"store {path} holds study {manifest.get('study')!r} with another "
                     f"definition (seeds, grid, series or scenario changed); rerun with "
                     f"--restart to discard its {_count_lines(jpath)} missions, or use "
                     f"another --out")
+            rows = read_journal(jpath, expected)  # before the manifest changes
         else:
+            held = _count_lines(jpath)
+            if not restart and (held or (path / "missions.parquet").exists()):
+                raise StoreError(
+                    f"store {path}: {mpath.name} is missing but {jpath.name} holds {held} "
+                    f"missions; restore {mpath} (e.g. from a backup) or rerun with "
+                    f"--restart to discard them")
             for p in (jpath, path / "missions.parquet"):
                 if p.exists():
                     p.unlink()
@@ -142,12 +151,13 @@ class Store:
                         "definition": definition, "schema": [list(c) for c in ROW_SCHEMA],
                         "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                         "sessions": []}
+            rows = {}
         manifest["sessions"].append({
             "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
             **provenance(), "python": platform.python_version(),
             "machine": platform.machine()})
         _write_atomic(mpath, json.dumps(manifest, indent=2) + "\n")
-        return manifest, _read_journal(jpath)
+        return manifest, rows
 
     def append(self, row: Mapping[str, Any]) -> None:
         """Append one finished mission's row and make it durable (fsync)."""
@@ -194,26 +204,38 @@ class Store:
         self.close()
 
 
-def read_rows(path: str | Path, definition: Mapping[str, Any]) -> list[dict[str, Any]]:
+def read_rows(path: str | Path, definition: Mapping[str, Any],
+              expected: Mapping[str, Mapping[str, Any]] | None = None,
+              ) -> list[dict[str, Any]]:
     """The rows of the store at ``path`` in task order, read without taking its lock (a
-    run may be appending: a partial last line is ignored, not cut off).
+    run may be appending: a partial last line is ignored, not cut off). ``expected`` as
+    for :meth:`Store.open`.
 
     Raises
     ------
     StoreError
-        If there is no store there or it holds another definition.
+        If there is no store there, it holds another definition or it is damaged.
     """
     path = Path(path)
-    try:
-        manifest = json.loads((path / "manifest.json").read_text())
-    except (OSError, json.JSONDecodeError):
-        raise StoreError(f"no readable store in {path}") from None
-    text = json.dumps(definition, sort_keys=True, separators=(",", ":"))
-    if manifest.get("definition_sha256") != hashlib.sha256(text.encode()).hexdigest():
+    mpath, jpath = path / "manifest.json", path / "missions.jsonl"
+    if not mpath.exists():
+        if _count_lines(jpath):
+            raise StoreError(f"store {path}: {mpath.name} is missing but {jpath.name} holds "
+                             f"{_count_lines(jpath)} missions; restore {mpath}, or rerun "
+                             f"without --report-only and with --restart to start over")
+        raise StoreError(f"no readable store in {path}")
+    manifest = read_manifest(mpath, _count_lines(jpath))
+    if manifest["definition_sha256"] != definition_sha256(definition):
         raise StoreError(f"store {path} holds another definition of study "
                          f"{manifest.get('study')!r}")
-    rows = _read_journal(path / "missions.jsonl", repair=False)
+    rows = read_journal(jpath, expected, repair=False)
     return sorted(rows.values(), key=lambda r: r["task_index"])
+
+
+def definition_sha256(definition: Mapping[str, Any]) -> str:
+    """The study's identity: SHA-256 of its definition's canonical JSON, hex."""
+    text = json.dumps(definition, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def _count_lines(path: Path) -> int:
@@ -222,27 +244,6 @@ def _count_lines(path: Path) -> int:
             return sum(1 for _ in fh)
     except OSError:
         return 0
-
-
-def _read_journal(path: Path, *, repair: bool = True) -> dict[str, dict[str, Any]]:
-    """The journal's rows by task id; a torn last line (no newline) is cut off (left in
-    place with ``repair=False``)."""
-    if not path.exists():
-        return {}
-    data = path.read_bytes()
-    end = data.rfind(b"\n") + 1
-    if end < len(data) and repair:  # killed mid-write: drop the partial line
-        with open(path, "r+b") as fh:
-            fh.truncate(end)
-    rows: dict[str, dict[str, Any]] = {}
-    for number, line in enumerate(data[:end].splitlines(), start=1):
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError:
-            raise StoreError(f"store journal {path}: line {number} is not JSON; rerun with "
-                             f"--restart to start over") from None
-        rows[row["task_id"]] = row  # a row is appended once; a repeat would be identical
-    return rows
 
 
 def _write_atomic(path: Path, text: str) -> None:

@@ -20,8 +20,8 @@ from typing import Any
 from sedmag.core.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
 from sedmag.core.errors import ConfigError, SedmagError, stop_signal_cause
 
-__all__ = ["MissionTask", "ROW_SCHEMA", "SCENARIO_KEYS", "WALL_TIME_FIELDS", "build_scenario",
-           "file_sha256", "run_task", "run_task_safe", "task_id"]
+__all__ = ["MissionTask", "REQUIRED_COLUMNS", "ROW_SCHEMA", "SCENARIO_KEYS", "WALL_TIME_FIELDS",
+           "build_scenario", "file_sha256", "run_task", "run_task_safe", "task_id"]
 
 #: Scenario options a study (or ``sedmag sweep``) may set, with their types: the names of
 #: ``sedmag run``'s options (``region`` is a list of ``[x, y]`` vertices in metres).
@@ -86,6 +86,13 @@ ROW_SCHEMA: tuple[tuple[str, str, str], ...] = (
     ("planning_time_s", "float", "wall time inside the planner, s"),
     ("wall_time_s", "float", "wall time of the whole mission, s"),
 )
+
+#: Columns that every row holds (never null): the mission's identity and its scenario's
+#: values (figures put them on their x axis, the ratios divide by ``sensors``).
+REQUIRED_COLUMNS: frozenset[str] = frozenset((
+    "task_id", "task_index", "study", "series", "planner", "planner_options", "scenario",
+    "seed", "sensors", "density_per_m2", "region_area_m2", "drones", "layout", "sigma_db",
+    "altitude_m", "min_beacons", "unlocalized", "beacon_points", "planner_info"))
 
 #: Columns that are wall-clock time and differ between runs of the same mission.
 WALL_TIME_FIELDS: tuple[str, ...] = tuple(n for n, _, _ in ROW_SCHEMA if n.endswith("_time_s"))
