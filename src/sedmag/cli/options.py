@@ -185,6 +185,9 @@ def parse_options(pairs: tuple[str, ...]) -> dict[str, Any]:
             out[key] = json.loads(raw)
         except (json.JSONDecodeError, RecursionError):
             out[key] = raw
+        except ValueError:  # an integer of more than 4300 digits
+            raise click.UsageError(f"--option {key}: a number of {len(raw)} digits is out of "
+                                   f"range") from None
     return out
 
 
@@ -217,9 +220,17 @@ def check_sweep_options(planners_: tuple[str, ...], sensor_counts: tuple[int, ..
     success) when it is.
     """
     from sedmag.study.executors import check_sweep_size, worker_count
+    from sedmag.study.tasks import MAX_MISSIONS, MAX_SEED
 
     if seeds < 1:
         raise click.UsageError(f"--seeds {seeds}: must be >= 1")
+    if seeds > MAX_MISSIONS:
+        raise click.UsageError(f"--seeds {seeds}: more than the {MAX_MISSIONS} missions a "
+                               f"sweep may have (sedmag.study.MAX_MISSIONS)")
+    if first_seed > MAX_SEED - seeds + 1:
+        raise click.UsageError(f"--first-seed {first_seed}: too large: the last seed, "
+                               f"first-seed + seeds - 1, must be at most {MAX_SEED} (2**63 - "
+                               f"1; rows store seeds as 64-bit integers)")
     if workers < 1:
         raise click.UsageError(f"--workers {workers}: must be >= 1")
     for name in planners_:

@@ -2,7 +2,8 @@
 
 - :mod:`~sedmag.study.files`: TOML study files and the shipped studies
 - :mod:`~sedmag.study.tasks`: one mission as a task, and its row (the store's schema)
-- :mod:`~sedmag.study.store`: the resumable results store (JSON lines + Parquet)
+- :mod:`~sedmag.study.store`: the resumable results store (JSON lines + Parquet);
+  :mod:`~sedmag.study.journal` checks what it reads back
 - :mod:`~sedmag.study.executors`: this process, local processes, Dask
 - :mod:`~sedmag.study.runner`: run the missing missions of a study into its store
 - :mod:`~sedmag.study.stats`: Student-t, Clopper-Pearson, paired comparisons
@@ -14,7 +15,7 @@ from sedmag.study.files import load_study, study_names
 from sedmag.study.runner import RunSummary, run_study
 from sedmag.study.spec import Study
 from sedmag.study.store import Store, canonical_rows
-from sedmag.study.tasks import ROW_SCHEMA, MissionTask, run_task
+from sedmag.study.tasks import MAX_MISSIONS, ROW_SCHEMA, MissionTask, run_task
 
-__all__ = ["ROW_SCHEMA", "MissionTask", "RunSummary", "Store", "Study", "canonical_rows",
-           "load_study", "run_study", "run_task", "study_names"]
+__all__ = ["MAX_MISSIONS", "ROW_SCHEMA", "MissionTask", "RunSummary", "Store", "Study",
+           "canonical_rows", "load_study", "run_study", "run_task", "study_names"]

@@ -22,7 +22,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from typing import Any, Protocol
 
 from sedmag.core.errors import ConfigError, SedmagError
-from sedmag.study.tasks import MissionTask, run_task_safe
+from sedmag.study.tasks import MAX_MISSIONS, MissionTask, check_missions, run_task_safe
 
 __all__ = ["DaskExecutor", "Executor", "InProcessExecutor", "Interrupted",
            "LocalProcessExecutor", "POLL_S", "cap_workers", "make_executor", "available_cores",
@@ -30,6 +30,9 @@ __all__ = ["DaskExecutor", "Executor", "InProcessExecutor", "Interrupted",
 
 #: How often (s) an executor checks whether to stop.
 POLL_S = 0.2
+
+#: How long (s) to try to reach a ``--scheduler`` address before giving up.
+CONNECT_TIMEOUT_S = 10.0
 
 Outcome = tuple[str, str, Any]
 
@@ -46,6 +49,10 @@ class Executor(Protocol):
     def outcomes(self, tasks: Sequence[MissionTask],
                  should_stop: Callable[[], bool]) -> Iterator[Outcome]: ...
 
+    def prepare(self) -> None:
+        """Check that the executor can run (connect to a scheduler): called before any file
+        is made, so a wrong address fails first."""
+
     def kill(self) -> None:
         """Stop every worker this executor started and release its resources."""
 
@@ -53,8 +60,9 @@ class Executor(Protocol):
         """Kill this executor's worker processes without waiting (second Ctrl-C)."""
 
 
-#: The most missions one sweep may hold (its task list and rows stay in memory).
-MAX_SWEEP_TASKS = 100_000
+#: The most missions one sweep may hold: the one cap of studies and sweeps,
+#: :data:`~sedmag.study.tasks.MAX_MISSIONS` (this name is kept for compatibility).
+MAX_SWEEP_TASKS = MAX_MISSIONS
 
 
 def available_cores() -> int:
@@ -90,11 +98,9 @@ def worker_count(requested: int, tasks: int | None = None) -> tuple[int, str | N
 
 
 def check_sweep_size(count: int) -> None:
-    """Refuse a sweep of more than :data:`MAX_SWEEP_TASKS` missions."""
-    if count > MAX_SWEEP_TASKS:
-        raise ConfigError(f"the sweep has {count} missions; at most {MAX_SWEEP_TASKS} are "
-                          f"supported in one sweep: use fewer seeds, sensor counts or "
-                          f"planners, or several sweeps")
+    """Refuse a sweep of more than :data:`~sedmag.study.tasks.MAX_MISSIONS` missions."""
+    check_missions(count, "the sweep", "use fewer seeds, sensor counts, grid values or "
+                                       "planners, or several sweeps")
 
 
 def cap_workers(workers: int) -> int:
@@ -126,6 +132,9 @@ class InProcessExecutor:
             finally:
                 self.in_mission = False
             yield outcome
+
+    def prepare(self) -> None:
+        pass
 
     def kill(self) -> None:
         pass
@@ -185,6 +194,9 @@ class LocalProcessExecutor:
         finally:
             self.kill()
 
+    def prepare(self) -> None:
+        pass
+
     def kill(self) -> None:
         pool, self._pool = self._pool, None
         if pool is None:
@@ -242,17 +254,23 @@ class DaskExecutor:
             self._client = Client(self._cluster)
         else:
             try:
-                self._client = Client(self.address, timeout="10s")
-            except OSError as exc:
-                raise SedmagError(f"--scheduler {self.address}: cannot connect ({exc})") \
-                    from None
+                self._client = Client(self.address, timeout=f"{CONNECT_TIMEOUT_S}s")
+            except (OSError, ValueError, TypeError) as exc:  # refused, timed out, malformed
+                raise SedmagError(f"--scheduler {self.address}: cannot connect ({exc}); give "
+                                  f"a running scheduler's address (tcp://host:8786) or "
+                                  f"'local'") from None
         return self._client
+
+    def prepare(self) -> None:
+        """Connect to an existing scheduler now (a LocalCluster starts when needed)."""
+        if self.address != "local" and self._client is None:
+            self._connect()
 
     def outcomes(self, tasks: Sequence[MissionTask],
                  should_stop: Callable[[], bool]) -> Iterator[Outcome]:
         from distributed import wait as dask_wait
 
-        client = self._connect()
+        client = self._client or self._connect()
         threads = max(1, sum(client.nthreads().values()))
         self.description += f" ({threads} worker threads)"
         pending: set[Any] = set()

@@ -20,16 +20,21 @@ A claim's ``check`` makes the paper's statement a computed verdict; the kinds ar
 
 from __future__ import annotations
 
+import math
 import tomllib
 from collections.abc import Mapping, Sequence
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from sedmag.core.errors import ConfigError
 from sedmag.study.claims import check_claim_spec
 from sedmag.study.spec import X_COLUMNS, Y_COLUMNS, Claim, FigureSpec, Series, Study, StudyError
 from sedmag.study.tasks import (
+    MAX_MISSIONS,
+    MAX_SEED,
     SCENARIO_KEYS,
+    check_missions,
     check_scenario_options,
 )
 
@@ -65,11 +70,35 @@ def study_path(name_or_path: str) -> Path:
 def load_study(name_or_path: str) -> Study:
     """Read and check a study by shipped name or file path."""
     path = study_path(name_or_path)
+    text = _study_text(path)
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise StudyError(f"{path.name}: not valid TOML: {exc}") from None
+    except (ValueError, RecursionError) as exc:  # a 5,000-digit integer, nesting 100,000 deep
+        what = "nested too deep" if isinstance(exc, RecursionError) else \
+            str(exc).split(";")[0][:120]
+        raise StudyError(f"{path.name}: not a usable TOML file: {what}") from None
     return parse_study(data, source=path.name, base_dir=str(path.parent.resolve()))
+
+
+def _study_text(path: Path) -> str:
+    """The study file's text: TOML is UTF-8 (a byte-order mark is ignored); UTF-16 or
+    binary files are refused with what they seem to be."""
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise StudyError(f"cannot read study file {path}: {exc.strerror}") from None
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise StudyError(f"{path.name}: UTF-16 text; save it as UTF-8 (TOML files are UTF-8)")
+    if b"\x00" in data:
+        raise StudyError(f"{path.name}: a binary file (it contains NUL bytes), not a TOML "
+                         f"study")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise StudyError(f"{path.name}: not UTF-8 text (byte 0x{data[exc.start]:02x} at "
+                         f"offset {exc.start}); TOML files are UTF-8") from None
 
 
 def _table(data: Mapping[str, Any], key: str, where: str, allowed: Sequence[str],
@@ -111,6 +140,16 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>",
                    "an integer")
     if seeds < 1:
         raise StudyError(f"{source}: [study] seeds: {seeds} must be >= 1")
+    if seeds > MAX_MISSIONS:
+        raise StudyError(f"{source}: [study] seeds: {seeds} seeds are more than the "
+                         f"{MAX_MISSIONS} missions a study may have "
+                         f"(sedmag.study.MAX_MISSIONS)")
+    if first < 0:
+        raise StudyError(f"{source}: [study] first_seed: {first} must be >= 0")
+    if first > MAX_SEED - seeds + 1:
+        raise StudyError(f"{source}: [study] first_seed: {first} is too large: the last seed, "
+                         f"first_seed + seeds - 1, must be at most {MAX_SEED} (2**63 - 1; "
+                         f"rows store seeds as 64-bit integers)")
     scenario = _table(data, "scenario", source, tuple(SCENARIO_KEYS))
     check_scenario_options(scenario, f"{source}: [scenario]")
     grid_raw = _table(data, "grid", source, tuple(SCENARIO_KEYS))
@@ -122,6 +161,7 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>",
             check_scenario_options({**scenario, k: v}, f"{source}: [grid]")
         grid[k] = tuple(values)
     series = _parse_series(data.get("series"), source, scenario)
+    _check_size(source, seeds, grid, series)
     study = Study(name=name, title=str(head.get("title", name)),
                   description=str(head.get("description", "")),
                   seeds=tuple(range(first, first + seeds)), scenario=scenario, grid=grid,
@@ -129,6 +169,20 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>",
                   base_dir=base_dir)
     figures = _parse_figures(data.get("figure", []), source, study)
     return Study(**{**study.__dict__, "figures": figures})
+
+
+def _check_size(source: str, seeds: int, grid: Mapping[str, tuple[Any, ...]],
+                series: tuple[Series, ...]) -> None:
+    """The mission cap, before the grid's points or any task are built."""
+    points = math.prod(len(v) for v in grid.values())
+    factors = [f"{len(v)} {k}" for k, v in grid.items()] + [f"{seeds} seeds",
+                                                            f"{len(series)} series"]
+    try:
+        check_missions(points * seeds * len(series),
+                       f"{source}: the study ({' x '.join(factors)})",
+                       "use fewer seeds, grid values or series, or several studies")
+    except ConfigError as exc:
+        raise StudyError(str(exc)) from None
 
 
 def _parse_series(raw: Any, source: str, scenario: Mapping[str, Any]) -> tuple[Series, ...]:

@@ -120,15 +120,27 @@ def run_study(study: Study, store_dir: str | Path, *, workers: int = 2,
     MissionCrash
         If a mission hit a bug.
     """
-    from tqdm import tqdm
-
     tasks = study.tasks(provenance())
     by_id = {t.task_id: t for t in tasks}
     expected = {t.task_id: row_identity(t) for t in tasks}
-    with Store.open(store_dir, study.definition(), restart=restart,
-                    expected=expected) as store:
+    definition = study.definition()
+    executor = make_executor(workers, scheduler)
+    executor.prepare()  # a wrong --scheduler fails before the store is made
+    try:
+        return _run(study, tasks, by_id, store_dir, definition, expected, executor, restart,
+                    progress)
+    finally:
+        executor.kill()
+
+
+def _run(study: Study, tasks: list[MissionTask], by_id: dict[str, MissionTask],
+         store_dir: str | Path, definition: dict[str, Any],
+         expected: dict[str, dict[str, Any]], executor: Executor, restart: bool,
+         progress: bool) -> RunSummary:
+    from tqdm import tqdm
+
+    with Store.open(store_dir, definition, restart=restart, expected=expected) as store:
         missing = [t for t in tasks if t.task_id not in store.rows]
-        executor = make_executor(workers, scheduler)
         before = len(tasks) - len(missing)
         start = time.perf_counter()
         ran = 0

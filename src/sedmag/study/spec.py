@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -15,6 +16,7 @@ from sedmag.core.errors import ConfigError, SedmagError
 from sedmag.study.tasks import (
     MissionTask,
     canonical_json,
+    check_missions,
     file_sha256,
 )
 
@@ -103,6 +105,18 @@ class Study:
     def series_by_label(self) -> dict[str, Series]:
         return {s.label: s for s in self.series}
 
+    def mission_count(self) -> int:
+        """Missions of the study: grid points x seeds x series (nothing is built)."""
+        return math.prod(len(v) for v in self.grid.values()) * len(self.seeds) * \
+            len(self.series)
+
+    def _check_size(self) -> None:
+        try:
+            check_missions(self.mission_count(), f"{self.source}: the study",
+                           "use fewer seeds, grid values or series, or several studies")
+        except ConfigError as exc:
+            raise StudyError(str(exc)) from None
+
     def grid_points(self) -> list[dict[str, Any]]:
         """Every combination of the grid's values, in file order."""
         keys = list(self.grid)
@@ -122,6 +136,7 @@ class Study:
         return canonical_json(self.definition())
 
     def _deployment_paths(self) -> set[str]:
+        self._check_size()
         paths = set()
         for point in self.grid_points():
             for s in self.series:
@@ -149,11 +164,13 @@ class Study:
         Raises
         ------
         StudyError
-            If a series names a planner that is not registered, or a planner option that
+            If the study has more than :data:`~sedmag.study.tasks.MAX_MISSIONS` missions,
+            if a series names a planner that is not registered, or a planner option that
             the planner does not have.
         """
         from sedmag.planners import get_planner
 
+        self._check_size()
         for s in self.series:
             try:
                 get_planner(s.planner, **s.options)

@@ -20,8 +20,9 @@ from typing import Any
 from sedmag.core.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
 from sedmag.core.errors import ConfigError, SedmagError, stop_signal_cause
 
-__all__ = ["MissionTask", "REQUIRED_COLUMNS", "ROW_SCHEMA", "SCENARIO_KEYS", "WALL_TIME_FIELDS",
-           "build_scenario", "file_sha256", "run_task", "run_task_safe", "task_id"]
+__all__ = ["MAX_MISSIONS", "MAX_SEED", "MissionTask", "REQUIRED_COLUMNS", "ROW_SCHEMA",
+           "SCENARIO_KEYS", "WALL_TIME_FIELDS", "build_scenario", "check_missions",
+           "file_sha256", "run_task", "run_task_safe", "task_id"]
 
 #: Scenario options a study (or ``sedmag sweep``) may set, with their types: the names of
 #: ``sedmag run``'s options (``region`` is a list of ``[x, y]`` vertices in metres).
@@ -98,6 +99,22 @@ REQUIRED_COLUMNS: frozenset[str] = frozenset((
 WALL_TIME_FIELDS: tuple[str, ...] = tuple(n for n, _, _ in ROW_SCHEMA if n.endswith("_time_s"))
 
 _REGION_DEFAULT = 100.0
+
+#: The most missions one study or sweep may have: its task list, and the rows its report
+#: and table aggregate, stay in memory (about 2 kB a row). Checked (:func:`check_missions`)
+#: before any mission runs or any file is made.
+MAX_MISSIONS = 100_000
+
+#: The largest seed a study or sweep may use: rows store it as a 64-bit integer.
+MAX_SEED = 2 ** 63 - 1
+
+
+def check_missions(count: int, what: str, hint: str) -> None:
+    """Refuse ``count`` missions above :data:`MAX_MISSIONS`, naming ``what`` has them
+    (e.g. ``"the study fig.toml"``) and saying what to reduce (``hint``)."""
+    if count > MAX_MISSIONS:
+        raise ConfigError(f"{what} has {count} missions; at most {MAX_MISSIONS} "
+                          f"(sedmag.study.MAX_MISSIONS) run in one study or sweep: {hint}")
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,7 @@ from scipy.sparse import coo_matrix, csr_matrix, triu
 from sedmag.core.config import Scenario
 from sedmag.core.errors import PlannerError
 from sedmag.field.deployment import Deployment, unit_disk_graph
+from sedmag.physics.bounds import crlb_scale
 from sedmag.physics.grid import BallGrid
 from sedmag.physics.localization import can_localize_ragged, ragged_offsets, trilaterate_ragged
 from sedmag.physics.radio import (
@@ -210,13 +211,13 @@ class World:
         radio = self._scenario.radio
         if radio.sigma_db == 0:
             return np.zeros(self.size)
-        b = (10.0 * radio.exponent / (radio.sigma_db * math.log(10.0))) ** 2
         pos = np.ascontiguousarray(positions, dtype=np.float64)
-        fxx, fxy, fyy = _fisher_sums(pos, self._rx_head, self._rx_next, self._rx_w, b,
+        fxx, fxy, fyy = _fisher_sums(pos, self._rx_head, self._rx_next, self._rx_w, 1.0,
                                      self._h * self._h)
         det = fxx * fyy - fxy * fxy
         ok = det > 1e-12 * np.maximum(fxx * fyy, 1e-300)
-        return np.where(ok, np.sqrt((fxx + fyy) / np.where(ok, det, 1.0)), np.nan)
+        return np.where(ok, np.sqrt((fxx + fyy) / np.where(ok, det, 1.0)) * crlb_scale(radio),
+                        np.nan)
 
     def beacon_lists(self, indices: tuple[int, ...]) -> BeaconLists:
         """Answer a :class:`~sedmag.protocol.RequestBeacons`: each sensor's beacons as
