@@ -435,3 +435,104 @@ def test_sedmag_searches_its_root_again_when_lost_replies_defeat_the_first_searc
     assert m["faults"]["live_components"] == 1
     assert m["faults"]["sensors_remaining"] == 0
     assert m["rmse_m"] < 0.5
+
+
+# --- several drone failures (issue 20): one per drone, through to the fault model -----
+
+def test_two_drone_failures_both_happen():
+    """``--drone-failure 0@30 --drone-failure 1@30``: the last one used to win."""
+    sc = Scenario(sensors=60, region=((0, 0), (60, 0), (60, 60), (0, 60)), drones=4,
+                  drone_failure=[(1, 30.0), (0, 30.0)])
+    assert sc.drone_failure == ((0, 30.0), (1, 30.0)) and sc.drone_failures == {0: 30.0,
+                                                                                 1: 30.0}
+    for name in ("ssedmag", "sedmag", "ssedmag-reduced"):
+        r = run_mission(sc, get_planner(name), seed=2)
+        m = r.metrics()
+        assert m["faults"]["drones_failed"] == [0, 1], name
+        assert m["faults"]["drone_failure"] == [[0, 30.0], [1, 30.0]]
+        assert [d["ended"] for d in m["faults"]["per_drone"]][:2] == ["failed", "failed"]
+        assert all(d["ended_at_s"] <= 30.0 + 1e-9 for d in m["faults"]["per_drone"][:2])
+        assert m["faults"]["sensors_remaining"] == 0, name  # the two others take over
+        check_result(r, sc)
+
+
+def test_several_failures_at_different_times_and_a_waiting_drone():
+    sc = Scenario(sensors=60, region=((0, 0), (60, 0), (60, 60), (0, 60)), drones=3,
+                  drone_failure=((2, 0.0), (0, 45.0)))
+    m = run_mission(sc, get_planner("ssedmag"), seed=4).metrics()
+    ends = {i: d["ended_at_s"] for i, d in enumerate(m["faults"]["per_drone"])
+            if d["ended"] == "failed"}
+    assert set(ends) == {0, 2} and ends[2] == 0.0 and ends[0] <= 45.0
+
+
+def test_one_failure_given_as_a_list_is_the_single_failure_and_unchanged():
+    """Single-failure missions are unchanged: the numbers of today's main."""
+    one = Scenario(sensors=120, drones=4, drone_failure=(1, 40.0))
+    assert Scenario(sensors=120, drones=4, drone_failure=[(1, 40.0)]) == one
+    want = {"ssedmag": (1360.6072137640595, 384.1244005731675, 148),
+            "sedmag": (1816.669955234152, 510.484752620049, 241),
+            "ssedmag-reduced": (961.6749464451831, 246.701110182479, 101)}
+    for name, (length, latency, beacons) in want.items():
+        m = run_mission(one, get_planner(name), seed=3).metrics()
+        assert m["faults"]["drone_failure"] == [1, 40.0]
+        assert m["failure_ratio"] == 0.0 and m["faults"]["drones_failed"] == [1]
+        assert math.isclose(m["path_length_m"], length, rel_tol=1e-9), name
+        assert math.isclose(m["latency_s"], latency, rel_tol=1e-9), name
+        assert m["beacon_points"] == beacons
+
+
+@pytest.mark.parametrize(("value", "error", "match"), [
+    ([(0, 30.0), (0, 40.0)], ConfigError, "drone 0 fails twice"),
+    ([(0, 30.0), (4, 40.0)], ConfigError, "drone 4: not a drone"),
+    ([(0, 30.0), "1@30"], ConfigTypeError, "must be a pair"),
+])
+def test_bad_failure_lists_are_refused(value, error, match):
+    with pytest.raises(error, match=match):
+        Scenario(sensors=20, drones=4, drone_failure=value)
+
+
+def test_the_cli_takes_one_failure_per_drone(tmp_path):
+    code, _, err = run_in_process(["run", "--planner", "ssedmag", "--sensors", "60",
+                                   "--region-size", "60", "--drones", "4", "--drone-failure",
+                                   "0@30", "--drone-failure", "1@30", "--json", "m.json",
+                                   "--quiet"], tmp_path)
+    assert code == 0, err
+    faults = json.loads((tmp_path / "m.json").read_text())["faults"]
+    assert faults["drones_failed"] == [0, 1] and faults["drone_failure"] == [[0, 30.0],
+                                                                             [1, 30.0]]
+    (tmp_path / "m.json").unlink()
+    for args, message in (
+            (["--drone-failure", "0@30", "--drone-failure", "0@40"],
+             "--drone-failure 0@30 and --drone-failure 0@40: drone 0 fails twice; give one "
+             "failure per drone"),
+            (["--drone-failure", "0@30", "--drone-failure", "7@40"],
+             "--drone-failure 7@40: drone 7 is not a drone of this mission")):
+        for command in (["run"], ["sweep", "--seeds", "1"]):
+            code, _, err = run_in_process([*command, "--sensors", "60", "--drones", "4",
+                                           *args, "--quiet"], tmp_path)
+            assert_refused(code, err, set(), tmp_path, message)
+            assert code == 2
+
+
+def test_a_study_and_a_sweep_take_several_failures(tmp_path):
+    from sedmag.study import load_study, run_study
+
+    sc = build_scenario({"drones": 4, "drone_failure": ["1@30", "0@30"]})
+    assert sc.drone_failure == ((0, 30.0), (1, 30.0))
+    with pytest.raises(ConfigError, match="fails twice"):
+        build_scenario({"drones": 4, "drone_failure": ["1@30", "1@40"]})
+    f = tmp_path / "f.toml"
+    f.write_text('[study]\nname = "f"\nseeds = 1\n[scenario]\nsensors = 30\nregion_size = 40\n'
+                 'drones = 3\ndrone_failure = ["0@20", "2@20"]\n[[series]]\nplanner = '
+                 '"ssedmag"\n')
+    rows = run_study(load_study(str(f)), tmp_path / "s", workers=1, progress=False).rows
+    assert rows[0]["drones_lost"] == 2
+    assert json.loads(rows[0]["faults"])["drone_failure"] == [[0, 20.0], [2, 20.0]]
+    code, out, err = run_in_process(["sweep", "--planner", "ssedmag", "--sensors", "30",
+                                     "--region-size", "40", "--drones", "3", "--seeds", "1",
+                                     "--drone-failure", "0@20", "--drone-failure", "2@20",
+                                     "--rows", "r.jsonl", "--workers", "1", "--quiet"],
+                                    tmp_path)
+    assert code == 0, err
+    swept = [json.loads(line) for line in (tmp_path / "r.jsonl").read_text().splitlines()]
+    assert swept[0]["drones_lost"] == 2

@@ -167,7 +167,7 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         altitude_m: float, reception: str, min_beacons: int,
         planner_options: tuple[str, ...],
         json_path: str | None, trace_path: str | None, plot_path: str | None,
-        quiet: bool, beacon_loss: float, dead_sensors: float, drone_failure: str | None,
+        quiet: bool, beacon_loss: float, dead_sensors: float, drone_failure: tuple[str, ...],
         battery_j: float | None, **real_world: Any) -> None:
     """Run one mission and report its metrics."""
     from sedmag.world.mission import run_mission  # loads the compiled kernels: on first use

@@ -137,7 +137,7 @@ def sweep(planners_: tuple[str, ...], planner_options: tuple[str, ...],
           reception: str, min_beacons: tuple[int, ...], layout: str, deployment: str | None,
           region_size: float | None, region_text: str | None, store_dir: str | None,
           restart: bool, rows_path: str | None, figure_path: str | None,
-          quiet: bool, beacon_loss: float, dead_sensors: float, drone_failure: str | None,
+          quiet: bool, beacon_loss: float, dead_sensors: float, drone_failure: tuple[str, ...],
           battery_j: float | None) -> None:
     """Monte Carlo sweep over planners x sensor counts (or density) x seeds, and any
     repeated --drones / --sigma / --min-beacons; prints a markdown table of means with

@@ -123,7 +123,7 @@ def _region_tuple(region: object) -> tuple[tuple[float, float], ...]:
     return tuple(out)
 
 
-def _drone_failure(value: object, drones: int) -> tuple[int, float]:
+def _failure_pair(value: object, drones: int) -> tuple[int, float]:
     """``value`` as a checked (drone index, mission time s) pair, or an error."""
     ok = (isinstance(value, Sequence) and not isinstance(value, (str, bytes))
           and len(value) == 2 and isinstance(value[0], numbers.Integral)
@@ -131,7 +131,7 @@ def _drone_failure(value: object, drones: int) -> tuple[int, float]:
           and not isinstance(value[1], bool))
     if not ok:
         raise ConfigTypeError(f"drone_failure={value!r}: must be a pair (drone index, "
-                              f"mission time in s)")
+                              f"mission time in s), or a sequence of such pairs")
     assert isinstance(value, Sequence)
     drone, at = int(value[0]), float(value[1])
     if not 0 <= drone < drones:
@@ -140,6 +140,23 @@ def _drone_failure(value: object, drones: int) -> tuple[int, float]:
     if not (math.isfinite(at) and at >= 0):
         raise ConfigError(f"drone_failure time {at:g}: must be a finite mission time >= 0 s")
     return drone, at
+
+
+def _drone_failure(value: object, drones: int
+                   ) -> tuple[int, float] | tuple[tuple[int, float], ...]:
+    """``value`` checked: one failure as the pair ``(drone, time_s)``, several as a tuple
+    of pairs in drone order (one per drone); a sequence of one pair is that pair."""
+    if (isinstance(value, Sequence) and not isinstance(value, (str, bytes)) and value
+            and isinstance(value[0], Sequence) and not isinstance(value[0], (str, bytes))):
+        pairs = [_failure_pair(v, drones) for v in value]
+        seen: dict[int, float] = {}
+        for drone, at in pairs:
+            if drone in seen:
+                raise ConfigError(f"drone_failure: drone {drone} fails twice (at {seen[drone]:g} "
+                                  f"s and {at:g} s); give one failure per drone")
+            seen[drone] = at
+        return pairs[0] if len(pairs) == 1 else tuple(sorted(pairs))
+    return _failure_pair(value, drones)
 
 
 @dataclass(frozen=True)
@@ -400,7 +417,9 @@ class Scenario:
     dead_sensors : fraction in [0, 1) of the sensors that are in the field but never
         answer (``round(F N)`` of them, drawn from the seed's fault stream; 0: none).
     drone_failure : ``(drone, time_s)``: that drone stops for good at that mission time
-        (s); ``None``: no drone fails.
+        (s); several drones failing: a sequence of such pairs, one per drone (kept as a
+        tuple of pairs in drone order; a sequence of one pair becomes that pair);
+        ``None``: no drone fails. :attr:`drone_failures` gives them as a dict.
     battery_j : each drone's energy budget, J, under the paper's energy model: a drone
         that could not fly home within it returns to its take-off point (``None``: no
         budget, and drones do not fly home, as in the paper).
@@ -419,7 +438,7 @@ class Scenario:
     origin: tuple[float, float] | None = None
     beacon_loss: float = 0.0
     dead_sensors: float = 0.0
-    drone_failure: tuple[int, float] | None = None
+    drone_failure: tuple[int, float] | tuple[tuple[int, float], ...] | None = None
     battery_j: float | None = None
 
     limits: ClassVar[dict[str, Limit]] = {
@@ -474,6 +493,16 @@ class Scenario:
         _require(h < r, f"altitude_m={h:g} is at or above the sensor range ({r:.2f} m with "
                         f"these radio settings): a beacon sent at the sensors' power reaches "
                         f"no sensor on the ground; use an altitude below {r:.2f} m")
+
+    @property
+    def drone_failures(self) -> dict[int, float]:
+        """Each failing drone's failure time, s (empty when no drone fails)."""
+        f = self.drone_failure
+        if f is None:
+            return {}
+        if isinstance(f[0], tuple):
+            return {int(d): float(t) for d, t in f}  # type: ignore[misc]
+        return {int(f[0]): float(f[1])}  # type: ignore[arg-type]
 
     @property
     def drone_max_range_m(self) -> float:

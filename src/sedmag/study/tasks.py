@@ -40,7 +40,7 @@ SCENARIO_KEYS: dict[str, tuple[type, ...]] = {
     "min_beacons": (int,),
     "beacon_loss": (int, float),
     "dead_sensors": (int, float),
-    "drone_failure": (str,),
+    "drone_failure": (str, list),
     "battery_j": (int, float),
 }
 
@@ -217,11 +217,7 @@ def build_scenario(options: Mapping[str, Any], *, where: str = "scenario") -> Sc
             raise ConfigError(f"{where} region_size: {side} must be > 0 m")
         region = ((0.0, 0.0), (side, 0.0), (side, side), (0.0, side))
     try:
-        failure = None
-        if options.get("drone_failure") is not None:
-            from sedmag.world.faults import parse_drone_failure
-
-            failure = parse_drone_failure(str(options["drone_failure"]), "drone_failure")
+        failure = _drone_failures(options.get("drone_failure"))
         return Scenario(
             sensors=int(options.get("sensors", 240)),
             density_per_m2=(None if options.get("density") is None
@@ -240,6 +236,20 @@ def build_scenario(options: Mapping[str, Any], *, where: str = "scenario") -> Sc
             else float(options["battery_j"]))
     except ConfigError as exc:
         raise ConfigError(f"{where}: {exc}") from None
+
+
+def _drone_failures(value: Any) -> Any:
+    """A study's ``drone_failure``: ``"I@T"`` or a list of them (one per drone), as the
+    :class:`~sedmag.core.config.Scenario` field (which refuses a drone failing twice)."""
+    from sedmag.world.faults import parse_drone_failure
+
+    if value is None:
+        return None
+    if isinstance(value, list):
+        if not value or not all(isinstance(v, str) for v in value):
+            raise ConfigError("drone_failure: expected \"I@T\" or a non-empty list of them")
+        return [parse_drone_failure(v, "drone_failure") for v in value]
+    return parse_drone_failure(str(value), "drone_failure")
 
 
 def run_task(task: MissionTask) -> dict[str, Any]:

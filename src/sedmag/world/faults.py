@@ -16,7 +16,9 @@ where the issue is silent (docs/faults.md):
   identifiers, as the operator's inventory does, but no links), hear no beacon and
   never localize. The metrics count them separately; ``localized_ratio`` is over the live sensors.
 * **Drone failure** ``I@T``: drone ``I`` stops for good at mission time ``T`` s, where
-  it is (a move in progress ends at the point reached at ``T``). The ground station
+  it is (a move in progress ends at the point reached at ``T``). Several drones may
+  fail, one failure per drone, each at its own time
+  (:attr:`~sedmag.core.config.Scenario.drone_failures`). The ground station
   notices the missing heartbeats :data:`HEARTBEAT_TIMEOUT_S` later and from then on
   names the drone in :attr:`~sedmag.protocol.Mailbox.lost`; that, and nothing else,
   is how the other drones learn of it (:mod:`sedmag.planners.sectors`).

@@ -23,7 +23,6 @@ autopilot keeps it within its battery and flies it home.
 from __future__ import annotations
 
 import heapq
-import math
 import time
 from collections.abc import Callable
 from typing import Any
@@ -117,7 +116,7 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
     ids = deployment.ids
     heap = [(0.0, i) for i in range(len(gens))]
     station = GroundStation()
-    failing, fail_at = scenario.drone_failure or (-1, math.inf)
+    fail_at = scenario.drone_failures  # drone -> the mission time it fails, s
     planning_s, actions = 0.0, 0
     reported = -1
 
@@ -126,16 +125,23 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
         gens[i].close()
         drones[i].ended, drones[i].ended_at_s = reason, drones[i].clock_s
         if reason == "failed":
-            station.lose(i, fail_at + HEARTBEAT_TIMEOUT_S)
+            station.lose(i, fail_at[i] + HEARTBEAT_TIMEOUT_S)
         elif reason == "battery":
             station.lose(i, drones[i].clock_s)
+
+    def fail_waiting(j: int) -> None:
+        """Drone ``j``, hovering for a ground-station message, fails there."""
+        del station.waiting[j]
+        hover(drones[j], fail_at[j] - drones[j].clock_s)
+        end(j, "failed")
+        release()
 
     def release() -> None:
         freed = station.released()
         while freed:
             for j, at, gather in freed:
-                if j == failing and at > fail_at:  # it fails while it hovers
-                    hover(drones[j], fail_at - drones[j].clock_s)
+                if j in fail_at and at > fail_at[j]:  # it fails while it hovers
+                    hover(drones[j], fail_at[j] - drones[j].clock_s)
                     end(j, "failed")  # may complete others' gathers: look again
                     continue
                 hover(drones[j], at - drones[j].clock_s)
@@ -145,22 +151,20 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
 
     while heap or station.waiting:
         if not heap:
-            if failing in station.waiting:  # nobody else can move: it fails waiting
-                del station.waiting[failing]
-                hover(drones[failing], fail_at - drones[failing].clock_s)
-                end(failing, "failed")
-                release()
+            waiting = [j for j in station.waiting if j in fail_at]
+            if waiting:  # nobody else can move: the first to fail fails waiting
+                fail_waiting(min(waiting, key=lambda j: (fail_at[j], j)))
                 continue
             raise PlannerError(f"planner {planner.name!r}: drones {sorted(station.waiting)} "
                                f"wait for ground-station messages that never come")
         _, i = heapq.heappop(heap)
-        if failing in station.waiting and drones[i].clock_s >= fail_at:
+        for j in sorted((j for j in station.waiting
+                         if j in fail_at and drones[i].clock_s >= fail_at[j]),
+                        key=lambda j: (fail_at[j], j)):
             # mission time has passed the failure of a drone hovering at the station
-            del station.waiting[failing]
-            hover(drones[failing], fail_at - drones[failing].clock_s)
-            end(failing, "failed")
-            release()
-        if i == failing and drones[i].clock_s >= fail_at:
+            if j in station.waiting:
+                fail_waiting(j)
+        if i in fail_at and drones[i].clock_s >= fail_at[i]:
             end(i, "failed")
             release()
             continue
@@ -189,7 +193,7 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
             station.post(i, drones[i].clock_s, action)
             pending[i] = station.mailbox(action.topic, None, drones[i].clock_s)
             heapq.heappush(heap, (drones[i].clock_s, i))
-        elif i == failing and fails_during(drones[i], action, fail_at, scenario.drone,
+        elif i in fail_at and fails_during(drones[i], action, fail_at[i], scenario.drone,
                                             i, trace, ids):
             end(i, "failed")
         elif scenario.battery_j is not None and not affordable(

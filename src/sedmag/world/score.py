@@ -96,8 +96,7 @@ def _fault_facts(scenario: Scenario, world: World, deployment: Deployment,
     return {
         "beacon_loss": scenario.beacon_loss,
         "dead_sensors_fraction": scenario.dead_sensors,
-        "drone_failure": None if scenario.drone_failure is None
-        else list(scenario.drone_failure),
+        "drone_failure": _failure_json(scenario.drone_failure),
         "battery_j": scenario.battery_j,
         "receptions_lost": world.faults.receptions_lost,
         "receptions": int(received.sum()),
@@ -150,3 +149,13 @@ def _scenario_summary(scenario: Scenario, deployment: Deployment) -> dict[str, A
         "beacon_hover_s": scenario.drone.hover_s,
         **({} if scenario.origin is None else {"origin": list(scenario.origin)}),
     }
+
+
+def _failure_json(failure: Any) -> Any:
+    """``[drone, time]`` for one failure (as before several were possible), a list of
+    those for several, ``None`` for none."""
+    if failure is None:
+        return None
+    if isinstance(failure[0], tuple):
+        return [list(p) for p in failure]
+    return list(failure)
