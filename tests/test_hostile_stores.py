@@ -170,8 +170,8 @@ def test_a_study_of_200_000_missions_is_refused(tmp_path):
 
 def test_a_trillion_seeds_is_an_error_naming_the_seeds(tmp_path):
     _refused_study(tmp_path, TINY.replace("seeds = 2", "seeds = 1000000000000"),
-                   "s.toml: [study] seeds: 1000000000000 seeds are more than the 100000 "
-                   "missions", seconds=30)
+                   "s.toml: [study] seeds: 1000000000000 is too many; a study has at most "
+                   "100000 missions", seconds=30)
 
 
 def test_studies_and_sweeps_share_one_cap(tmp_path, monkeypatch):

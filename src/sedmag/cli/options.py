@@ -225,8 +225,8 @@ def check_sweep_options(planners_: tuple[str, ...], sensor_counts: tuple[int, ..
     if seeds < 1:
         raise click.UsageError(f"--seeds {seeds}: must be >= 1")
     if seeds > MAX_MISSIONS:
-        raise click.UsageError(f"--seeds {seeds}: more than the {MAX_MISSIONS} missions a "
-                               f"sweep may have (sedmag.study.MAX_MISSIONS)")
+        raise click.UsageError(f"--seeds {seeds}: too many; a sweep has at most "
+                               f"{MAX_MISSIONS} missions (sedmag.study.MAX_MISSIONS)")
     if first_seed > MAX_SEED - seeds + 1:
         raise click.UsageError(f"--first-seed {first_seed}: too large: the last seed, "
                                f"first-seed + seeds - 1, must be at most {MAX_SEED} (2**63 - "

@@ -141,9 +141,8 @@ def parse_study(data: Mapping[str, Any], *, source: str = "<study>",
     if seeds < 1:
         raise StudyError(f"{source}: [study] seeds: {seeds} must be >= 1")
     if seeds > MAX_MISSIONS:
-        raise StudyError(f"{source}: [study] seeds: {seeds} seeds are more than the "
-                         f"{MAX_MISSIONS} missions a study may have "
-                         f"(sedmag.study.MAX_MISSIONS)")
+        raise StudyError(f"{source}: [study] seeds: {seeds} is too many; a study has at "
+                         f"most {MAX_MISSIONS} missions (sedmag.study.MAX_MISSIONS)")
     if first < 0:
         raise StudyError(f"{source}: [study] first_seed: {first} must be >= 0")
     if first > MAX_SEED - seeds + 1:
