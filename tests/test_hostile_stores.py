@@ -306,3 +306,56 @@ def test_a_study_file_with_a_byte_order_mark_is_read(tmp_path):
     from sedmag.study.files import load_study
 
     assert load_study(str(tmp_path / "s.toml")).name == "tiny"
+
+
+# --- a planner's bug is an internal error, and the bug of issue 20 is fixed -----------
+
+def test_ssedmag_reduced_survives_the_mission_that_moved_to_nan(tmp_path):
+    """It ended with exit 1, "MoveTo to a non-finite point (nan, nan)": a sensor that had
+    localized, whose estimate the drone had not fetched, with no known neighbour, passed
+    the neighbourhood test and the drone flew to its (unknown) estimate."""
+    code, _, err = run_in_process(["run", "--planner", "ssedmag-reduced", "--sensors", "240",
+                                   "--drones", "4", "--seed", "5004", "--beacon-loss", "0.8",
+                                   "--dead-sensors", "0.2", "--json", "m.json", "--quiet"],
+                                  tmp_path)
+    assert code == 0, err
+    m = json.loads((tmp_path / "m.json").read_text())
+    assert m["faults"]["sensors_remaining"] == 0
+
+
+def _nan_mover(monkeypatch):
+    import math
+
+    from sedmag.planners.static.planners import ZcurvePlanner
+    from sedmag.protocol import MoveTo
+
+    def plan(self, brief, rng):
+        yield MoveTo(math.nan, math.nan)
+        return {}
+
+    monkeypatch.setattr(ZcurvePlanner, "plan", plan)
+
+
+@pytest.mark.parametrize("command", [
+    ["run", "--planner", "zcurve", "--sensors", "12", "--json", "m.json"],
+    ["sweep", "--planner", "zcurve", "--sensors", "12", "--seeds", "1", "--workers", "1",
+     "--rows", "r.jsonl"],
+])
+def test_a_planner_breaking_the_rules_is_an_internal_error(tmp_path, monkeypatch, command):
+    _nan_mover(monkeypatch)
+    code, _, err = run_in_process([*command, "--quiet"], tmp_path)
+    assert code == 70, err
+    lines = err.splitlines()
+    assert len(lines) == 1 and "Traceback" not in err and "File " not in err, err
+    assert lines[0].startswith("sedmag: error: internal error: "), err
+    assert "MoveTo to a non-finite point (nan, nan)" in lines[0]
+    assert "(please report it; SEDMAG_TRACEBACK=1 shows the traceback)" in lines[0]
+    assert list(tmp_path.iterdir()) == []
+    from sedmag.core.errors import PlannerError, ProtocolViolation
+    from sedmag.world.mission import run_mission
+
+    assert issubclass(ProtocolViolation, PlannerError)  # code catching PlannerError still does
+    from sedmag import Scenario, get_planner
+
+    with pytest.raises(ProtocolViolation, match="non-finite"):
+        run_mission(Scenario(sensors=12), get_planner("zcurve"), seed=0)

@@ -7,9 +7,10 @@ from sedmag.core.errors import (
     DeploymentError,
     OutputError,
     PlannerError,
+    ProtocolViolation,
     SedmagError,
     stop_signal_cause,
 )
 
 __all__ = ["SedmagError", "ConfigError", "ConfigTypeError", "DeploymentError",
-           "PlannerError", "OutputError", "stop_signal_cause"]
+           "PlannerError", "ProtocolViolation", "OutputError", "stop_signal_cause"]

@@ -7,8 +7,9 @@ file, impossible scenario, unwritable output) ends with exactly one line on stde
 command line); no traceback, and no output file (outputs are all-or-nothing, even across
 a crash: :mod:`sedmag.io.commit`). Ctrl-C prints ``sedmag: aborted`` and exits 130; a
 second Ctrl-C exits at once (SIGTERM likewise, status 143). A bug (an exception that is
-not a user mistake) also ends in one line, ``sedmag: error: internal error: ...``, exit
-70; set ``SEDMAG_TRACEBACK=1`` to see its traceback.
+not a user mistake, or a planner's :class:`~sedmag.core.errors.ProtocolViolation`) also
+ends in one line, ``sedmag: error: internal error: ...``, exit 70; set
+``SEDMAG_TRACEBACK=1`` to see its traceback.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from sedmag.cli.options import Note
 from sedmag.cli.reproduce import reproduce
 from sedmag.cli.run import run
 from sedmag.cli.sweep import sweep
-from sedmag.core.errors import SedmagError, stop_signal_cause
+from sedmag.core.errors import ProtocolViolation, SedmagError, stop_signal_cause
 from sedmag.planners import planner_names
 
 __all__ = ["cli", "main", "Interrupted"]
@@ -98,6 +99,12 @@ def _abort(stop: BaseException) -> None:
     sys.exit(128 + stop.signum if isinstance(stop, Interrupted) else 130)
 
 
+def _internal(exc: BaseException) -> None:
+    """A bug: one line, exit 70."""
+    _fail(f"internal error: {type(exc).__name__}: {exc} (please report it; "
+          f"SEDMAG_TRACEBACK=1 shows the traceback)", 70)
+
+
 def _fail(message: str, code: int) -> None:
     click.echo(f"sedmag: error: {' '.join(message.split())}", err=True)
     sys.exit(code)
@@ -114,6 +121,10 @@ def main(argv: list[str] | None = None) -> None:
         _abort(stop)
     except click.ClickException as exc:
         _fail(exc.format_message(), exc.exit_code)
+    except ProtocolViolation as exc:  # a planner broke the simulator's rules: a bug
+        if os.environ.get("SEDMAG_TRACEBACK"):
+            raise
+        _internal(exc)
     except SedmagError as exc:
         _fail(str(exc), 1)
     except MemoryError:
@@ -127,8 +138,7 @@ def main(argv: list[str] | None = None) -> None:
             _abort(cause)
         if os.environ.get("SEDMAG_TRACEBACK"):
             raise
-        _fail(f"internal error: {type(exc).__name__}: {exc} (please report it; "
-              f"SEDMAG_TRACEBACK=1 shows the traceback)", 70)
+        _internal(exc)
     for w in _unique(caught):
         kind = "note" if issubclass(w.category, Note) else "warning"
         click.echo(f"sedmag: {kind}: {' '.join(str(w.message).split())}", err=True)

@@ -2,7 +2,7 @@
 one line on stderr."""
 
 __all__ = ["SedmagError", "ConfigError", "ConfigTypeError", "DeploymentError", "PlannerError",
-           "OutputError", "stop_signal_cause"]
+           "ProtocolViolation", "OutputError", "stop_signal_cause"]
 
 
 class SedmagError(Exception):
@@ -19,6 +19,13 @@ class DeploymentError(SedmagError, ValueError):
 
 class PlannerError(SedmagError, ValueError):
     """An unknown planner, or a planner that broke the simulator's rules."""
+
+
+class ProtocolViolation(PlannerError):
+    """A planner broke the simulator's rules (a non-finite move, an unknown action, a
+    mission that never ends): a bug in the planner, not a user's mistake. The CLI reports
+    it as an internal error (exit status 70); it stays a :class:`PlannerError` for code
+    that catches those."""
 
 
 class ConfigTypeError(ConfigError, TypeError):

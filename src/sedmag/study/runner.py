@@ -28,8 +28,16 @@ __all__ = ["MissionCrash", "RunSummary", "run_study"]
 
 
 class MissionCrash(RuntimeError):
-    """A mission raised something that is not a user error: a bug (its worker's
-    traceback is the message)."""
+    """A mission raised something that is not a user error: a bug. The message names the
+    mission and the exception; the worker's traceback is :attr:`worker_traceback` (and a
+    note of the exception, printed with ``SEDMAG_TRACEBACK=1``)."""
+
+    def __init__(self, mission: str, worker_traceback: str) -> None:
+        lines = [line for line in worker_traceback.strip().splitlines() if line.strip()]
+        last = lines[-1].strip() if lines else "unknown error"
+        super().__init__(f"mission {mission} crashed: {last}")
+        self.worker_traceback = worker_traceback
+        self.add_note(f"the worker's traceback:\n{worker_traceback}")
 
 
 @dataclass(frozen=True)
@@ -160,8 +168,7 @@ def _run(study: Study, tasks: list[MissionTask], by_id: dict[str, MissionTask],
                             raise SedmagError(f"study {study.name}: "
                                               f"{_describe(by_id[tid])}: {payload}")
                         else:
-                            raise MissionCrash(f"mission {_describe(by_id[tid])} crashed:\n"
-                                               f"{payload}")
+                            raise MissionCrash(_describe(by_id[tid]), payload)
                 except Interrupted:
                     raise Interrupted(
                         f"interrupted: {len(store.rows)} of {len(tasks)} missions are in "

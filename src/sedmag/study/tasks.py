@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from sedmag.core.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
-from sedmag.core.errors import ConfigError, SedmagError, stop_signal_cause
+from sedmag.core.errors import ConfigError, ProtocolViolation, SedmagError, stop_signal_cause
 
 __all__ = ["MAX_MISSIONS", "MAX_SEED", "MissionTask", "REQUIRED_COLUMNS", "ROW_SCHEMA",
            "SCENARIO_KEYS", "WALL_TIME_FIELDS", "build_scenario", "check_missions",
@@ -311,9 +311,13 @@ def _planner_fields(planner: Any) -> dict[str, Any]:
 def run_task_safe(task: MissionTask) -> tuple[str, str, Any]:
     """:func:`run_task` for a worker: ``("ok", task_id, row)``, ``("error", task_id,
     message)`` for a user error (:class:`~sedmag.core.errors.SedmagError`) or ``("crash",
-    task_id, traceback text)`` for anything else; nothing is raised across the pool."""
+    task_id, traceback text)`` for anything else (a planner's
+    :class:`~sedmag.core.errors.ProtocolViolation` included); nothing is raised across the
+    pool."""
     try:
         return "ok", task.task_id, run_task(task)
+    except ProtocolViolation:  # the planner broke the rules: a bug, not the study's fault
+        return "crash", task.task_id, traceback.format_exc()
     except SedmagError as exc:
         return "error", task.task_id, str(exc)
     except Exception as exc:  # a bug: hand its traceback to the parent, which re-raises

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from sedmag.core.config import DroneConfig, Scenario
-from sedmag.core.errors import PlannerError
+from sedmag.core.errors import ProtocolViolation
 from sedmag.physics.energy import paper_energy_j
 from sedmag.protocol import (
     Arrived,
@@ -115,7 +115,7 @@ def execute(world: World, drone: DroneState, index: int, action: Any, scenario: 
     cfg = scenario.drone
     if isinstance(action, MoveTo):
         if not (math.isfinite(action.x) and math.isfinite(action.y)):
-            raise PlannerError(f"MoveTo to a non-finite point ({action.x}, {action.y})")
+            raise ProtocolViolation(f"MoveTo to a non-finite point ({action.x}, {action.y})")
         dist = math.hypot(action.x - drone.position[0], action.y - drone.position[1])
         drone.position = (float(action.x), float(action.y))
         drone.path_m += dist
@@ -127,7 +127,8 @@ def execute(world: World, drone: DroneState, index: int, action: Any, scenario: 
     if isinstance(action, Beacon):
         limit = scenario.drone_max_range_m
         if not (0 < action.range_m <= limit * (1 + 1e-9)):
-            raise PlannerError(f"beacon range {action.range_m} m is outside (0, {limit:.3f}] m")
+            raise ProtocolViolation(f"beacon range {action.range_m} m is outside (0, "
+                                    f"{limit:.3f}] m")
         drone.beacons += 1
         drone.clock_s += cfg.beacon_airtime_s
         drone.step += 1
@@ -140,12 +141,12 @@ def execute(world: World, drone: DroneState, index: int, action: Any, scenario: 
         return world.report(tuple(action.indices))
     if isinstance(action, RequestBeacons):
         return world.beacon_lists(tuple(action.indices))
-    raise PlannerError(f"unknown action {action!r}; planners yield sedmag.protocol actions")
+    raise ProtocolViolation(f"unknown action {action!r}; planners yield sedmag.protocol actions")
 
 
 def _target_id(target: int | None, ids: np.ndarray) -> int | None:
     if target is None:
         return None
     if not 0 <= target < ids.shape[0]:
-        raise PlannerError(f"action names unknown sensor index {target}")
+        raise ProtocolViolation(f"action names unknown sensor index {target}")
     return int(ids[target])

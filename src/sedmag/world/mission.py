@@ -31,7 +31,7 @@ import numpy as np
 import shapely
 
 from sedmag.core.config import Scenario
-from sedmag.core.errors import ConfigTypeError, PlannerError
+from sedmag.core.errors import ConfigTypeError, ProtocolViolation
 from sedmag.core.validation import check_planner_object, check_seed
 from sedmag.field.build import build_deployment
 from sedmag.field.deployment import Deployment
@@ -91,8 +91,9 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
     ------
     DeploymentError, ConfigError : for an unusable scenario, or arguments of the wrong
         type or value (``seed=None`` or ``-1``, a planner given by name, ...).
-    PlannerError : if the planner breaks the rules (unknown action, range beyond the
-        drone's power, no end).
+    ProtocolViolation : (a :class:`~sedmag.core.errors.PlannerError`) if the planner breaks
+        the rules (unknown action, a non-finite move, range beyond the drone's power, no
+        end): a bug in the planner.
     """
     wall0 = time.perf_counter()
     if not isinstance(scenario, Scenario):
@@ -155,8 +156,8 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
             if waiting:  # nobody else can move: the first to fail fails waiting
                 fail_waiting(min(waiting, key=lambda j: (fail_at[j], j)))
                 continue
-            raise PlannerError(f"planner {planner.name!r}: drones {sorted(station.waiting)} "
-                               f"wait for ground-station messages that never come")
+            raise ProtocolViolation(f"planner {planner.name!r}: drones {sorted(station.waiting)} "
+                                    f"wait for ground-station messages that never come")
         _, i = heapq.heappop(heap)
         for j in sorted((j for j in station.waiting
                          if j in fail_at and drones[i].clock_s >= fail_at[j]),
@@ -183,11 +184,11 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
         planning_s += time.perf_counter() - t0
         actions += 1
         if actions > limit:
-            raise PlannerError(f"planner {planner.name!r} did not finish within {limit} actions "
-                               f"(the simulator's bound: 200 per sensor + 10000)")
+            raise ProtocolViolation(f"planner {planner.name!r} did not finish within {limit} "
+                                    f"actions (the simulator's bound: 200 per sensor + 10000)")
         if isinstance(action, Gather):
             if not (isinstance(action.count, int) and 1 <= action.count <= len(gens)):
-                raise PlannerError(f"Gather count {action.count!r} must be 1..{len(gens)}")
+                raise ProtocolViolation(f"Gather count {action.count!r} must be 1..{len(gens)}")
             station.waiting[i] = action
         elif isinstance(action, Post):
             station.post(i, drones[i].clock_s, action)

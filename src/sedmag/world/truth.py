@@ -13,7 +13,7 @@ import numpy as np
 from scipy.sparse import coo_matrix, csr_matrix, triu
 
 from sedmag.core.config import Scenario
-from sedmag.core.errors import PlannerError
+from sedmag.core.errors import ProtocolViolation
 from sedmag.field.deployment import Deployment, unit_disk_graph
 from sedmag.physics.bounds import crlb_scale
 from sedmag.physics.grid import BallGrid
@@ -231,7 +231,7 @@ class World:
     def _known(self, indices: tuple[int, ...]) -> np.ndarray:
         idx = np.asarray(indices, dtype=np.int64)
         if idx.size and (idx.min() < 0 or idx.max() >= self.size):
-            raise PlannerError(f"request names unknown sensor indices {indices}")
+            raise ProtocolViolation(f"request names unknown sensor indices {indices}")
         return idx
 
     def report(self, indices: tuple[int, ...]) -> Estimates:

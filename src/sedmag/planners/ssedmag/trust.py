@@ -68,7 +68,12 @@ class SsedmagTrust(SsedmagState):
 
     def _consistent(self, target: int) -> bool:
         """The estimate of ``target`` lies within ``r + margin_m`` of every neighbour
-        whose position the drone knows."""
+        whose position the drone knows. An estimate the drone does not hold (NaN: the
+        sensor localized, its estimate not fetched yet) is not consistent; with no known
+        neighbour it used to pass, and the drone flew to (nan, nan) (issue 20: seed 5004,
+        240 sensors, 4 drones, beacon loss 0.8, 20 % dead sensors)."""
+        if np.isnan(self.belief[target, 0]):
+            return False
         nbrs = self.tables.neighbours(target)
         nbrs = nbrs[self.anchor[nbrs]]
         dist = np.linalg.norm(self.belief[nbrs] - self.belief[target], axis=1)
