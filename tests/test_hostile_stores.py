@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import shutil
+import signal
 import subprocess
 from pathlib import Path
 
@@ -359,3 +360,84 @@ def test_a_planner_breaking_the_rules_is_an_internal_error(tmp_path, monkeypatch
 
     with pytest.raises(ProtocolViolation, match="non-finite"):
         run_mission(Scenario(sensors=12), get_planner("zcurve"), seed=0)
+
+
+# --- a stop signal as a command finishes (decided: the commit point decides) ----------
+
+RUN = ["run", "--planner", "zcurve", "--sensors", "12", "--region-size", "30", "--json",
+       "m.json", "--trace", "t.csv"]
+
+
+def _signal_at(monkeypatch, where: str, sig: int = signal.SIGTERM) -> None:
+    """Send ``sig`` to this process at a moment of the commit: ``before`` the commit
+    point, ``at`` it (as the manifest becomes durable) or ``after`` every rename."""
+    import os
+
+    import sedmag.io.commit as commit
+
+    name = {"before": "_write", "at": "_committing", "after": "_roll_forward"}[where]
+    original = getattr(commit, name)
+
+    sent = []
+
+    def kill() -> None:  # once, and never with the default action: it would end the run
+        if not sent:
+            sent.append(sig)
+            assert signal.getsignal(sig) not in (signal.SIG_DFL, None), "no stop handler"
+            os.kill(os.getpid(), sig)
+
+    def wrapped(*args):
+        if where == "before":
+            kill()
+        out = original(*args)
+        if where != "before":  # at: just before the manifest is renamed into place
+            kill()
+        return out
+
+    monkeypatch.setattr(commit, name, wrapped)
+
+
+@pytest.mark.parametrize("where", ["at", "after"])
+def test_a_sigterm_once_the_outputs_are_committed_lets_the_run_finish(tmp_path, monkeypatch,
+                                                                      where):
+    """It exited 143 with no message, after the outputs were written."""
+    _signal_at(monkeypatch, where)
+    code, out, err = run_in_process(RUN, tmp_path)
+    assert code == 0, err
+    assert err == ("sedmag: note: SIGTERM arrived after the outputs were written; they are "
+                   "complete, so the command finished\n")
+    assert json.loads((tmp_path / "m.json").read_text())["sensors"] == 12
+    assert (tmp_path / "t.csv").read_text().startswith("drone,step,x,y,event,target")
+    assert "rmse_m" in out  # the metrics table too
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.json", "t.csv"]
+
+
+def test_a_sigterm_before_the_commit_point_aborts_with_no_output(tmp_path, monkeypatch):
+    _signal_at(monkeypatch, "before")
+    code, _, err = run_in_process(RUN, tmp_path)
+    assert (code, err) == (143, "sedmag: aborted\n")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_sigterm_as_soon_as_the_output_exists_is_a_success(tmp_path):
+    """The real process: SIGTERM the moment m.json appears (after the commit point)."""
+    import sys
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "sedmag", *RUN, "--quiet"], cwd=tmp_path,
+                            text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 120
+        while not (tmp_path / "m.json").exists() and proc.poll() is None:
+            assert time.monotonic() < deadline
+            time.sleep(0.0005)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 0, err
+    assert err in ("", "sedmag: note: SIGTERM arrived after the outputs were written; they "
+                       "are complete, so the command finished\n")
+    assert json.loads((tmp_path / "m.json").read_text())["sensors"] == 12

@@ -21,8 +21,8 @@ def _abort(signum: int, frame: FrameType | None) -> None:
 def main() -> None:
     """Install the early stop handler, then load and run the CLI."""
     previous = {sig: signal.signal(sig, _abort) for sig in (signal.SIGINT, signal.SIGTERM)}
-    from sedmag.cli import main as cli_main
+    from sedmag.cli.app import main as cli_main
 
     for sig, handler in previous.items():
         signal.signal(sig, handler)
-    cli_main()
+    cli_main(process=True)

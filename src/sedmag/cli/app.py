@@ -66,11 +66,33 @@ class Interrupted(BaseException):
 _STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
+class _Finish:
+    """After the command's outputs are committed (:data:`sedmag.io.commit.COMMIT_HOOKS`)
+    a stop signal no longer stops it: the outputs are complete, so the command finishes
+    and exits 0 (``late`` records the signal for a note)."""
+
+    def __init__(self) -> None:
+        self.committed = False
+        self.late: int | None = None
+
+    def defer(self, signum: int, frame: FrameType | None) -> None:
+        self.late = signum
+
+    def commit(self) -> None:
+        if not self.committed:
+            self.committed = True
+            for sig in _STOP_SIGNALS:
+                signal.signal(sig, self.defer)
+
+
 @contextmanager
-def _sigint_policy() -> Iterator[None]:
+def _sigint_policy(finish: _Finish, *, process: bool = False) -> Iterator[None]:
     """First SIGINT or SIGTERM: raise :class:`Interrupted` (clean stop). A second one:
-    exit at once (128 + its number), whatever the first one's cleanup is doing. The
-    previous handlers are restored."""
+    exit at once (128 + its number), whatever the first one's cleanup is doing. Once the
+    outputs are committed, stop signals are recorded and ignored (``finish``). The
+    previous handlers are restored; for the ``process`` itself (the ``sedmag`` command)
+    a committed command ignores stop signals until it exits."""
+    from sedmag.io.commit import COMMIT_HOOKS
 
     def exit_now(signum: int, frame: FrameType | None) -> None:
         os._exit(128 + signum)
@@ -85,11 +107,13 @@ def _sigint_policy() -> Iterator[None]:
     except ValueError:  # not the main thread: leave signals alone
         yield
         return
+    COMMIT_HOOKS.append(finish.commit)
     try:
         yield
     finally:
+        COMMIT_HOOKS.remove(finish.commit)
         for sig, handler in zip(_STOP_SIGNALS, previous, strict=True):
-            signal.signal(sig, handler)
+            signal.signal(sig, signal.SIG_IGN if process and finish.committed else handler)
 
 
 def _abort(stop: BaseException) -> None:
@@ -110,13 +134,22 @@ def _fail(message: str, code: int) -> None:
     sys.exit(code)
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Entry point: run the CLI under the error contract (see the module notes)."""
+def main(argv: list[str] | None = None, *, process: bool = False) -> None:
+    """Entry point: run the CLI under the error contract (see the module notes).
+    ``process``: this is the ``sedmag`` process (:mod:`sedmag._entry`), which may ignore
+    stop signals once its outputs are committed until it exits."""
     caught: list[warnings.WarningMessage] = []
+    finish = _Finish()
     try:
-        with _sigint_policy(), warnings.catch_warnings(record=True) as caught:
+        with _sigint_policy(finish, process=process), \
+                warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("default")
             cli.main(args=argv, prog_name="sedmag", standalone_mode=False)
+            if finish.late is not None:
+                from sedmag.cli.options import note
+
+                note(f"{signal.Signals(finish.late).name} arrived after the outputs were "
+                     f"written; they are complete, so the command finished")
     except (Interrupted, KeyboardInterrupt, click.exceptions.Abort) as stop:
         _abort(stop)
     except click.ClickException as exc:

@@ -133,6 +133,21 @@ def check_outputs(outputs: Sequence[Output], *,
                                   f"overwritten")
 
 
+#: Called (without arguments) at the commit point of a set of outputs, just before its
+#: manifest is renamed into place (or when there is nothing to write): from then on the
+#: set is complete whatever happens, unless that rename itself fails (an
+#: :class:`~sedmag.core.errors.OutputError`). The CLI uses it to stop honouring stop
+#: signals (docs/inputs.md, "A stop signal as a command finishes"): Python runs signal
+#: handlers between bytecodes of the main thread, so a stop either lands before the hook
+#: (nothing is written) or is deferred by it.
+COMMIT_HOOKS: list[Callable[[], None]] = []
+
+
+def _committing() -> None:
+    for hook in list(COMMIT_HOOKS):
+        hook()
+
+
 def write_outputs(outputs: Sequence[Output]) -> None:
     """Render every output, then commit them all at once (:func:`commit_files`)."""
     contents = [(out.path, out.render()) for out in outputs]
@@ -197,6 +212,7 @@ def commit_files(files: Sequence[tuple[str | Path, str | bytes]]) -> None:
         With the target that could not be written; no target has changed then.
     """
     if not files:
+        _committing()
         return
     targets = [Path(os.path.abspath(p)) for p, _ in files]
     directories = list(dict.fromkeys(_directory(t) for t in targets))
@@ -229,7 +245,11 @@ def commit_files(files: Sequence[tuple[str | Path, str | bytes]]) -> None:
                                     "dirs": [str(staging[d]) for d in directories]}
         primary = staging[directories[0]]
         _write(primary / (_MANIFEST + ".tmp"), json.dumps(manifest), 0o600)
-        os.replace(primary / (_MANIFEST + ".tmp"), primary / _MANIFEST)
+        _committing()
+        try:
+            os.replace(primary / (_MANIFEST + ".tmp"), primary / _MANIFEST)
+        except OSError as exc:
+            raise OutputError(f"cannot write {targets[0]}: {exc.strerror}") from None
         committed = True
         _roll_forward(manifest)
     except BaseException:
