@@ -25,8 +25,8 @@ from typing import Any
 import pytest
 
 from sedmag import Scenario, get_planner, run_mission
-from sedmag.core.config import DroneConfig
 from sedmag.checks import without_wall_times
+from sedmag.core.config import DroneConfig
 from sedmag.planners import planner_names
 
 GOLDEN = pathlib.Path(__file__).parent / "golden" / "metrics.json"

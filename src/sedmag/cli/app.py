@@ -7,8 +7,9 @@ file, impossible scenario, unwritable output) ends with exactly one line on stde
 command line); no traceback, and no output file (outputs are all-or-nothing, even across
 a crash: :mod:`sedmag.io.commit`). Ctrl-C prints ``sedmag: aborted`` and exits 130; a
 second Ctrl-C exits at once (SIGTERM likewise, status 143). A bug (an exception that is
-not a user mistake) also ends in one line, ``sedmag: error: internal error: ...``, exit
-70; set ``SEDMAG_TRACEBACK=1`` to see its traceback.
+not a user mistake, or a planner's :class:`~sedmag.core.errors.ProtocolViolation`) also
+ends in one line, ``sedmag: error: internal error: ...``, exit 70; set
+``SEDMAG_TRACEBACK=1`` to see its traceback.
 
 Logging: what the library reports goes to the ``sedmag`` logger. By default its warnings
 are collected like Python warnings and printed, one ``sedmag: warning:`` line each, only
@@ -35,7 +36,7 @@ from sedmag.cli.options import Note
 from sedmag.cli.reproduce import reproduce
 from sedmag.cli.run import run
 from sedmag.cli.sweep import sweep
-from sedmag.core.errors import SedmagError, stop_signal_cause
+from sedmag.core.errors import ProtocolViolation, SedmagError, stop_signal_cause
 from sedmag.planners import planner_names
 
 __all__ = ["cli", "main", "Interrupted"]
@@ -110,11 +111,33 @@ class Interrupted(BaseException):
 _STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
+class _Finish:
+    """After the command's outputs are committed (:data:`sedmag.io.commit.COMMIT_HOOKS`)
+    a stop signal no longer stops it: the outputs are complete, so the command finishes
+    and exits 0 (``late`` records the signal for a note)."""
+
+    def __init__(self) -> None:
+        self.committed = False
+        self.late: int | None = None
+
+    def defer(self, signum: int, frame: FrameType | None) -> None:
+        self.late = signum
+
+    def commit(self) -> None:
+        if not self.committed:
+            self.committed = True
+            for sig in _STOP_SIGNALS:
+                signal.signal(sig, self.defer)
+
+
 @contextmanager
-def _sigint_policy() -> Iterator[None]:
+def _sigint_policy(finish: _Finish, *, process: bool = False) -> Iterator[None]:
     """First SIGINT or SIGTERM: raise :class:`Interrupted` (clean stop). A second one:
-    exit at once (128 + its number), whatever the first one's cleanup is doing. The
-    previous handlers are restored."""
+    exit at once (128 + its number), whatever the first one's cleanup is doing. Once the
+    outputs are committed, stop signals are recorded and ignored (``finish``). The
+    previous handlers are restored; for the ``process`` itself (the ``sedmag`` command)
+    a committed command ignores stop signals until it exits."""
+    from sedmag.io.commit import COMMIT_HOOKS
 
     def exit_now(signum: int, frame: FrameType | None) -> None:
         os._exit(128 + signum)
@@ -129,11 +152,13 @@ def _sigint_policy() -> Iterator[None]:
     except ValueError:  # not the main thread: leave signals alone
         yield
         return
+    COMMIT_HOOKS.append(finish.commit)
     try:
         yield
     finally:
+        COMMIT_HOOKS.remove(finish.commit)
         for sig, handler in zip(_STOP_SIGNALS, previous, strict=True):
-            signal.signal(sig, handler)
+            signal.signal(sig, signal.SIG_IGN if process and finish.committed else handler)
 
 
 def _abort(stop: BaseException) -> None:
@@ -143,27 +168,45 @@ def _abort(stop: BaseException) -> None:
     sys.exit(128 + stop.signum if isinstance(stop, Interrupted) else 130)
 
 
+def _internal(exc: BaseException) -> None:
+    """A bug: one line, exit 70."""
+    _fail(f"internal error: {type(exc).__name__}: {exc} (please report it; "
+          f"SEDMAG_TRACEBACK=1 shows the traceback)", 70)
+
+
 def _fail(message: str, code: int) -> None:
     click.echo(f"sedmag: error: {' '.join(message.split())}", err=True)
     sys.exit(code)
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Entry point: run the CLI under the error contract (see the module notes)."""
+def main(argv: list[str] | None = None, *, process: bool = False) -> None:
+    """Entry point: run the CLI under the error contract (see the module notes).
+    ``process``: this is the ``sedmag`` process (:mod:`sedmag._entry`), which may ignore
+    stop signals once its outputs are committed until it exits."""
     caught: list[warnings.WarningMessage] = []
+    finish = _Finish()
     collect, level = _Collect(), _LOG.level
     _LOG.addHandler(collect)
     _LOG.setLevel(logging.WARNING)
     _STATE.clear()
     try:
-        with _logging_restored(collect, level), _sigint_policy(), \
+        with _logging_restored(collect, level), _sigint_policy(finish, process=process), \
                 warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("default")
             cli.main(args=argv, prog_name="sedmag", standalone_mode=False)
+            if finish.late is not None:
+                from sedmag.cli.options import note
+
+                note(f"{signal.Signals(finish.late).name} arrived after the outputs were "
+                     f"written; they are complete, so the command finished")
     except (Interrupted, KeyboardInterrupt, click.exceptions.Abort) as stop:
         _abort(stop)
     except click.ClickException as exc:
         _fail(exc.format_message(), exc.exit_code)
+    except ProtocolViolation as exc:  # a planner broke the simulator's rules: a bug
+        if os.environ.get("SEDMAG_TRACEBACK"):
+            raise
+        _internal(exc)
     except SedmagError as exc:
         _fail(str(exc), 1)
     except MemoryError:
@@ -177,8 +220,7 @@ def main(argv: list[str] | None = None) -> None:
             _abort(cause)
         if os.environ.get("SEDMAG_TRACEBACK"):
             raise
-        _fail(f"internal error: {type(exc).__name__}: {exc} (please report it; "
-              f"SEDMAG_TRACEBACK=1 shows the traceback)", 70)
+        _internal(exc)
     if _STATE.get("quiet"):
         return
     if "live" not in _STATE:  # with -v they were shown as they happened

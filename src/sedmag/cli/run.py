@@ -240,7 +240,7 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         reception: str, min_beacons: int,
         planner_options: tuple[str, ...], oracle: bool,
         json_path: str | None, trace_path: str | None, plot_path: str | None,
-        quiet: bool, beacon_loss: float, dead_sensors: float, drone_failure: str | None,
+        quiet: bool, beacon_loss: float, dead_sensors: float, drone_failure: tuple[str, ...],
         battery_j: float | None, config_path: str | None, print_config: bool,
         **real_world: Any) -> None:
     """Run one mission and report its metrics."""

@@ -20,6 +20,7 @@ from typing import Any
 
 from sedmag.core.errors import SedmagError
 from sedmag.study.executors import Executor, Interrupted, make_executor
+from sedmag.study.journal import row_identity
 from sedmag.study.spec import Study
 from sedmag.study.store import Store, provenance
 from sedmag.study.tasks import MissionTask
@@ -30,8 +31,16 @@ log = logging.getLogger(__name__)
 
 
 class MissionCrash(RuntimeError):
-    """A mission raised something that is not a user error: a bug (its worker's
-    traceback is the message)."""
+    """A mission raised something that is not a user error: a bug. The message names the
+    mission and the exception; the worker's traceback is :attr:`worker_traceback` (and a
+    note of the exception, printed with ``SEDMAG_TRACEBACK=1``)."""
+
+    def __init__(self, mission: str, worker_traceback: str) -> None:
+        lines = [line for line in worker_traceback.strip().splitlines() if line.strip()]
+        last = lines[-1].strip() if lines else "unknown error"
+        super().__init__(f"mission {mission} crashed: {last}")
+        self.worker_traceback = worker_traceback
+        self.add_note(f"the worker's traceback:\n{worker_traceback}")
 
 
 @dataclass(frozen=True)
@@ -122,13 +131,27 @@ def run_study(study: Study, store_dir: str | Path, *, workers: int = 2,
     MissionCrash
         If a mission hit a bug.
     """
-    from tqdm import tqdm
-
     tasks = study.tasks(provenance())
     by_id = {t.task_id: t for t in tasks}
-    with Store.open(store_dir, study.definition(), restart=restart) as store:
+    expected = {t.task_id: row_identity(t) for t in tasks}
+    definition = study.definition()
+    executor = make_executor(workers, scheduler)
+    executor.prepare()  # a wrong --scheduler fails before the store is made
+    try:
+        return _run(study, tasks, by_id, store_dir, definition, expected, executor, restart,
+                    progress)
+    finally:
+        executor.kill()
+
+
+def _run(study: Study, tasks: list[MissionTask], by_id: dict[str, MissionTask],
+         store_dir: str | Path, definition: dict[str, Any],
+         expected: dict[str, dict[str, Any]], executor: Executor, restart: bool,
+         progress: bool) -> RunSummary:
+    from tqdm import tqdm
+
+    with Store.open(store_dir, definition, restart=restart, expected=expected) as store:
         missing = [t for t in tasks if t.task_id not in store.rows]
-        executor = make_executor(workers, scheduler)
         before = len(tasks) - len(missing)
         if before:
             log.info("study %s: %d of %d missions are already in %s; running the other %d",
@@ -154,8 +177,7 @@ def run_study(study: Study, store_dir: str | Path, *, workers: int = 2,
                             raise SedmagError(f"study {study.name}: "
                                               f"{_describe(by_id[tid])}: {payload}")
                         else:
-                            raise MissionCrash(f"mission {_describe(by_id[tid])} crashed:\n"
-                                               f"{payload}")
+                            raise MissionCrash(_describe(by_id[tid]), payload)
                 except Interrupted:
                     raise Interrupted(
                         f"interrupted: {len(store.rows)} of {len(tasks)} missions are in "

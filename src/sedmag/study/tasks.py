@@ -18,9 +18,10 @@ from pathlib import Path
 from typing import Any
 
 from sedmag.core.config import DroneConfig, LocalizationConfig, RadioConfig, Scenario
-from sedmag.core.errors import ConfigError, SedmagError, stop_signal_cause
+from sedmag.core.errors import ConfigError, ProtocolViolation, SedmagError, stop_signal_cause
 
-__all__ = ["MissionTask", "ROW_SCHEMA", "SCENARIO_KEYS", "WALL_TIME_FIELDS", "build_scenario",
+__all__ = ["MAX_MISSIONS", "MAX_SEED", "MissionTask", "REQUIRED_COLUMNS", "ROW_SCHEMA",
+           "SCENARIO_KEYS", "WALL_TIME_FIELDS", "build_scenario", "check_missions",
            "file_sha256", "run_task", "run_task_safe", "task_id"]
 
 #: Scenario options a study (or ``sedmag sweep``) may set, with their types: the names of
@@ -39,7 +40,7 @@ SCENARIO_KEYS: dict[str, tuple[type, ...]] = {
     "min_beacons": (int,),
     "beacon_loss": (int, float),
     "dead_sensors": (int, float),
-    "drone_failure": (str,),
+    "drone_failure": (str, list),
     "battery_j": (int, float),
     "oracle": (bool,),
 }
@@ -93,10 +94,33 @@ ROW_SCHEMA: tuple[tuple[str, str, str], ...] = (
     ("per_drone", "str", "JSON: each drone's totals (the metrics' per_drone list)"),
 )
 
+#: Columns that every row holds (never null): the mission's identity and its scenario's
+#: values (figures put them on their x axis, the ratios divide by ``sensors``).
+REQUIRED_COLUMNS: frozenset[str] = frozenset((
+    "task_id", "task_index", "study", "series", "planner", "planner_options", "scenario",
+    "seed", "sensors", "density_per_m2", "region_area_m2", "drones", "layout", "sigma_db",
+    "altitude_m", "min_beacons", "unlocalized", "beacon_points", "planner_info"))
+
 #: Columns that are wall-clock time and differ between runs of the same mission.
 WALL_TIME_FIELDS: tuple[str, ...] = tuple(n for n, _, _ in ROW_SCHEMA if n.endswith("_time_s"))
 
 _REGION_DEFAULT = 100.0
+
+#: The most missions one study or sweep may have: its task list, and the rows its report
+#: and table aggregate, stay in memory (about 2 kB a row). Checked (:func:`check_missions`)
+#: before any mission runs or any file is made.
+MAX_MISSIONS = 100_000
+
+#: The largest seed a study or sweep may use: rows store it as a 64-bit integer.
+MAX_SEED = 2 ** 63 - 1
+
+
+def check_missions(count: int, what: str, hint: str) -> None:
+    """Refuse ``count`` missions above :data:`MAX_MISSIONS`, naming ``what`` has them
+    (e.g. ``"the study fig.toml"``) and saying what to reduce (``hint``)."""
+    if count > MAX_MISSIONS:
+        raise ConfigError(f"{what} has {count} missions; at most {MAX_MISSIONS} "
+                          f"(sedmag.study.MAX_MISSIONS) run in one study or sweep: {hint}")
 
 
 @dataclass(frozen=True)
@@ -211,11 +235,7 @@ def build_scenario(options: Mapping[str, Any], *, where: str = "scenario") -> Sc
             raise ConfigError(f"{where} region_size: {side} must be > 0 m")
         region = ((0.0, 0.0), (side, 0.0), (side, side), (0.0, side))
     try:
-        failure = None
-        if options.get("drone_failure") is not None:
-            from sedmag.world.faults import parse_drone_failure
-
-            failure = parse_drone_failure(str(options["drone_failure"]), "drone_failure")
+        failure = _drone_failures(options.get("drone_failure"))
         return Scenario(
             sensors=int(options.get("sensors", 240)),
             density_per_m2=(None if options.get("density") is None
@@ -235,6 +255,20 @@ def build_scenario(options: Mapping[str, Any], *, where: str = "scenario") -> Sc
             oracle=bool(options.get("oracle", False)))
     except ConfigError as exc:
         raise ConfigError(f"{where}: {exc}") from None
+
+
+def _drone_failures(value: Any) -> Any:
+    """A study's ``drone_failure``: ``"I@T"`` or a list of them (one per drone), as the
+    :class:`~sedmag.core.config.Scenario` field (which refuses a drone failing twice)."""
+    from sedmag.world.faults import parse_drone_failure
+
+    if value is None:
+        return None
+    if isinstance(value, list):
+        if not value or not all(isinstance(v, str) for v in value):
+            raise ConfigError("drone_failure: expected \"I@T\" or a non-empty list of them")
+        return [parse_drone_failure(v, "drone_failure") for v in value]
+    return parse_drone_failure(str(value), "drone_failure")
 
 
 def run_task(task: MissionTask) -> dict[str, Any]:
@@ -298,9 +332,13 @@ def _planner_fields(planner: Any) -> dict[str, Any]:
 def run_task_safe(task: MissionTask) -> tuple[str, str, Any]:
     """:func:`run_task` for a worker: ``("ok", task_id, row)``, ``("error", task_id,
     message)`` for a user error (:class:`~sedmag.core.errors.SedmagError`) or ``("crash",
-    task_id, traceback text)`` for anything else; nothing is raised across the pool."""
+    task_id, traceback text)`` for anything else (a planner's
+    :class:`~sedmag.core.errors.ProtocolViolation` included); nothing is raised across the
+    pool."""
     try:
         return "ok", task.task_id, run_task(task)
+    except ProtocolViolation:  # the planner broke the rules: a bug, not the study's fault
+        return "crash", task.task_id, traceback.format_exc()
     except SedmagError as exc:
         return "error", task.task_id, str(exc)
     except Exception as exc:  # a bug: hand its traceback to the parent, which re-raises

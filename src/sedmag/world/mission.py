@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import heapq
 import logging
-import math
 import time
 from collections.abc import Callable
 from typing import Any
@@ -33,7 +32,7 @@ import numpy as np
 import shapely
 
 from sedmag.core.config import Scenario
-from sedmag.core.errors import ConfigTypeError, PlannerError
+from sedmag.core.errors import ConfigTypeError, ProtocolViolation
 from sedmag.core.validation import check_planner_object, check_seed
 from sedmag.field.build import build_deployment
 from sedmag.field.deployment import Deployment
@@ -106,8 +105,9 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
     ------
     DeploymentError, ConfigError : for an unusable scenario, or arguments of the wrong
         type or value (``seed=None`` or ``-1``, a planner given by name, ...).
-    PlannerError : if the planner breaks the rules (unknown action, range beyond the
-        drone's power, no end).
+    ProtocolViolation : (a :class:`~sedmag.core.errors.PlannerError`) if the planner breaks
+        the rules (unknown action, a non-finite move, range beyond the drone's power, no
+        end): a bug in the planner.
     """
     wall0 = time.perf_counter()
     if not isinstance(scenario, Scenario):
@@ -132,7 +132,7 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
     ids = deployment.ids
     heap = [(0.0, i) for i in range(len(gens))]
     station = GroundStation()
-    failing, fail_at = scenario.drone_failure or (-1, math.inf)
+    fail_at = scenario.drone_failures  # drone -> the mission time it fails, s
     planning_s, actions = 0.0, 0
     reported = -1
 
@@ -143,18 +143,25 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
         if reason == "failed":
             log.info("fault: drone %d failed at %.1f s; the ground station hands its sensors "
                      "to the others", i, drones[i].clock_s)
-            station.lose(i, fail_at + HEARTBEAT_TIMEOUT_S)
+            station.lose(i, fail_at[i] + HEARTBEAT_TIMEOUT_S)
         elif reason == "battery":
             log.info("fault: drone %d is flying home at %.1f s: its battery would not last "
                      "the next action", i, drones[i].clock_s)
             station.lose(i, drones[i].clock_s)
 
+    def fail_waiting(j: int) -> None:
+        """Drone ``j``, hovering for a ground-station message, fails there."""
+        del station.waiting[j]
+        hover(drones[j], fail_at[j] - drones[j].clock_s)
+        end(j, "failed")
+        release()
+
     def release() -> None:
         freed = station.released()
         while freed:
             for j, at, gather in freed:
-                if j == failing and at > fail_at:  # it fails while it hovers
-                    hover(drones[j], fail_at - drones[j].clock_s)
+                if j in fail_at and at > fail_at[j]:  # it fails while it hovers
+                    hover(drones[j], fail_at[j] - drones[j].clock_s)
                     end(j, "failed")  # may complete others' gathers: look again
                     continue
                 hover(drones[j], at - drones[j].clock_s)
@@ -164,22 +171,20 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
 
     while heap or station.waiting:
         if not heap:
-            if failing in station.waiting:  # nobody else can move: it fails waiting
-                del station.waiting[failing]
-                hover(drones[failing], fail_at - drones[failing].clock_s)
-                end(failing, "failed")
-                release()
+            waiting = [j for j in station.waiting if j in fail_at]
+            if waiting:  # nobody else can move: the first to fail fails waiting
+                fail_waiting(min(waiting, key=lambda j: (fail_at[j], j)))
                 continue
-            raise PlannerError(f"planner {planner.name!r}: drones {sorted(station.waiting)} "
-                               f"wait for ground-station messages that never come")
+            raise ProtocolViolation(f"planner {planner.name!r}: drones {sorted(station.waiting)} "
+                                    f"wait for ground-station messages that never come")
         _, i = heapq.heappop(heap)
-        if failing in station.waiting and drones[i].clock_s >= fail_at:
+        for j in sorted((j for j in station.waiting
+                         if j in fail_at and drones[i].clock_s >= fail_at[j]),
+                        key=lambda j: (fail_at[j], j)):
             # mission time has passed the failure of a drone hovering at the station
-            del station.waiting[failing]
-            hover(drones[failing], fail_at - drones[failing].clock_s)
-            end(failing, "failed")
-            release()
-        if i == failing and drones[i].clock_s >= fail_at:
+            if j in station.waiting:
+                fail_waiting(j)
+        if i in fail_at and drones[i].clock_s >= fail_at[i]:
             end(i, "failed")
             release()
             continue
@@ -200,17 +205,17 @@ def run_mission(scenario: Scenario, planner: Planner, *, seed: int,
         if fence is not None:
             action = keep_inside(action, fence, drones[i])
         if actions > limit:
-            raise PlannerError(f"planner {planner.name!r} did not finish within {limit} actions "
-                               f"(the simulator's bound: 200 per sensor + 10000)")
+            raise ProtocolViolation(f"planner {planner.name!r} did not finish within {limit} "
+                                    f"actions (the simulator's bound: 200 per sensor + 10000)")
         if isinstance(action, Gather):
             if not (isinstance(action.count, int) and 1 <= action.count <= len(gens)):
-                raise PlannerError(f"Gather count {action.count!r} must be 1..{len(gens)}")
+                raise ProtocolViolation(f"Gather count {action.count!r} must be 1..{len(gens)}")
             station.waiting[i] = action
         elif isinstance(action, Post):
             station.post(i, drones[i].clock_s, action)
             pending[i] = station.mailbox(action.topic, None, drones[i].clock_s)
             heapq.heappush(heap, (drones[i].clock_s, i))
-        elif i == failing and fails_during(drones[i], action, fail_at, scenario.drone,
+        elif i in fail_at and fails_during(drones[i], action, fail_at[i], scenario.drone,
                                             i, trace, ids):
             end(i, "failed")
         elif scenario.battery_j is not None and not affordable(
