@@ -178,6 +178,7 @@ class SensorVisits:
             if left.size == 0 or state == previous:
                 break
             previous = state
+            yield from self._learn_neighbours(left)
             if np.isnan(self.belief[everyone, 0]).all():
                 yield from self._reanchor(left)
             for target in self._nearest_first(left):
@@ -232,6 +233,21 @@ class SensorVisits:
                 mail = yield Post("lost?", None)  # its own topic: "swept" counts drones
         finally:
             self._taking_over = False
+
+    def _learn_neighbours(self, left: np.ndarray) -> Generator[Action, Observation, None]:
+        """Believe the reported estimates of the localized neighbours of the sensors
+        ``left`` whose position this drone does not know: sensors that localized from
+        other beacons (another drone's, with several) were never reached by this drone,
+        and without them a search for ``left`` has no neighbour to start from (a
+        10-drone field lost 110 of 9,998 sensors so)."""
+        if left.size == 0:
+            return
+        nbrs = np.unique(np.concatenate([self.tables.neighbours(int(t)) for t in left]))
+        unknown = nbrs[np.isnan(self.belief[nbrs, 0])]
+        if unknown.size == 0:
+            return
+        report = yield from self.drone.estimates(unknown)
+        self.belief[unknown[report.localized]] = report.positions[report.localized]
 
     def _reanchor(self, left: np.ndarray) -> Generator[Action, Observation, bool]:
         """The drone believes no position of its sensors (its root's search failed, e.g.
