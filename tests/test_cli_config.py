@@ -108,6 +108,8 @@ def test_print_config_leaves_out_what_a_deployment_file_fixes(tmp_path, capsys, 
     ("sensors = \n", "not valid TOML"),
     ("drones = \"many\"\n", "drones"),
     ("altitude = -3.0\n", "altitude"),
+    ("a = " + "[" * 100_000 + "]" * 100_000 + "\n", "nested too deep"),
+    ("drones = " + "9" * 5000 + "\n", "not a usable TOML file"),
 ])
 def test_a_bad_config_file_is_one_line(tmp_path, capsys, text, needle):
     config = tmp_path / "c.toml"

@@ -47,16 +47,22 @@ def _settable(ctx: click.Context) -> dict[str, click.Option]:
 
 
 def _read(path: str) -> dict[str, Any]:
-    from sedmag.core.inputs import InputError, read_input_text
+    from sedmag.core.inputs import InputError, collection_paused, read_input_text
 
     try:
         text = read_input_text(path, "--config", max_bytes=MAX_CONFIG_BYTES)
     except InputError as exc:
         raise click.BadParameter(str(exc), param_hint="--config") from None
     try:
-        return tomllib.loads(text)
+        with collection_paused():
+            return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise click.BadParameter(f"{path}: not valid TOML: {exc}",
+                                 param_hint="--config") from None
+    except (ValueError, RecursionError) as exc:  # a 5,000-digit integer, deep nesting
+        what = "nested too deep" if isinstance(exc, RecursionError) else \
+            str(exc).split(";")[0][:120]
+        raise click.BadParameter(f"{path}: not a usable TOML file: {what}",
                                  param_hint="--config") from None
 
 

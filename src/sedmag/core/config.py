@@ -519,10 +519,16 @@ class Scenario:
         if self.drone_failure is not None:
             object.__setattr__(self, "drone_failure",
                                _drone_failure(self.drone_failure, self.drones))
-        _require(self.origin is None or (len(self.origin) == 2
-                                         and -90 <= self.origin[0] <= 90
-                                         and -180 <= self.origin[1] <= 180),
-                 f"origin={self.origin} must be (lat, lon) in degrees")
+        if self.origin is not None:
+            pair = self.origin
+            if not (hasattr(pair, "__len__") and not isinstance(pair, (str, bytes))
+                    and len(pair) == 2
+                    and all(isinstance(v, numbers.Real) and not isinstance(v, bool)
+                            for v in pair)):
+                raise ConfigTypeError(f"origin={pair!r}: must be a (lat, lon) pair of "
+                                      f"numbers, degrees")
+            _require(-90 <= pair[0] <= 90 and -180 <= pair[1] <= 180,
+                     f"origin={pair} must be (lat, lon) in degrees")
         for name, kind in (("radio", RadioConfig), ("drone", DroneConfig),
                            ("localization", LocalizationConfig)):
             if not isinstance(getattr(self, name), kind):

@@ -17,14 +17,17 @@ resolving links), for refusing an output that would overwrite an input.
 
 from __future__ import annotations
 
+import gc
 import os
 import stat
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from sedmag.core.errors import SedmagError
 
 __all__ = ["InputError", "MAX_INPUT_BYTES", "read_input", "read_input_text", "check_input",
-           "same_file", "file_kind"]
+           "same_file", "collection_paused", "file_kind"]
 
 #: The largest input file read, bytes (64 MiB): a deployment of 1,000,000 sensors as text
 #: is about 25 MB, as GeoJSON about 60 MB.
@@ -142,3 +145,18 @@ def same_file(a: str | Path, b: str | Path) -> bool:
     except OSError:
         return False
     return (sa.st_dev, sa.st_ino) == (sb.st_dev, sb.st_ino)
+
+
+@contextmanager
+def collection_paused() -> Iterator[None]:
+    """Garbage collection paused, around a parser that hostile input can drive to the
+    interpreter's recursion limit (TOML or JSON nested 100,000 deep): a collection that
+    started down there would run finalizers at that depth, where they fail with a
+    RecursionError of their own ("unraisable", printed after the command's one line)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()

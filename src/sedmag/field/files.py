@@ -13,7 +13,7 @@ import shapely
 
 from sedmag.core.config import MAX_COORDINATE_M, MAX_SENSORS
 from sedmag.core.errors import DeploymentError
-from sedmag.core.inputs import MAX_INPUT_BYTES, read_input
+from sedmag.core.inputs import MAX_INPUT_BYTES, read_input_text
 from sedmag.field.deployment import Deployment, checked_deployment
 
 __all__ = ["load_deployment", "MAX_FILE_BYTES"]
@@ -42,17 +42,7 @@ def _is_number(text: str) -> bool:
 def _read_text(path: Path) -> str:
     """The file's text: UTF-8, with or without a byte-order mark; anything else (UTF-16,
     binary) is refused with a message that says what the file seems to be."""
-    data = read_input(path, "deployment file", error=DeploymentError)
-    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
-        raise DeploymentError(f"{path}: UTF-16 text; save it as UTF-8 (plain text)")
-    if b"\x00" in data:
-        raise DeploymentError(f"{path}: a binary file (it contains NUL bytes), not text rows "
-                              f"of 'id x y'")
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise DeploymentError(f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at "
-                              f"offset {exc.start})") from None
+    return read_input_text(path, "deployment file", error=DeploymentError)
 
 
 def _parse_row(path: Path, lineno: int, raw: str, fields: list[str]) -> tuple[int, float, float]:

@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from sedmag.core.errors import ConfigError
-from sedmag.core.inputs import check_input, read_input
+from sedmag.core.inputs import check_input, collection_paused, read_input_text
 from sedmag.study.claims import check_claim_spec
 from sedmag.study.spec import X_COLUMNS, Y_COLUMNS, Claim, FigureSpec, Series, Study, StudyError
 from sedmag.study.tasks import (
@@ -79,7 +79,8 @@ def load_study(name_or_path: str) -> Study:
     path = study_path(name_or_path)
     text = _study_text(path)
     try:
-        data = tomllib.loads(text)
+        with collection_paused():
+            data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise StudyError(f"{path.name}: not valid TOML: {exc}") from None
     except (ValueError, RecursionError) as exc:  # a 5,000-digit integer, nesting 100,000 deep
@@ -90,19 +91,9 @@ def load_study(name_or_path: str) -> Study:
 
 
 def _study_text(path: Path) -> str:
-    """The study file's text: TOML is UTF-8 (a byte-order mark is ignored); UTF-16 or
-    binary files are refused with what they seem to be."""
-    data = read_input(path, "study file", error=StudyError)  # regular, capped, no block
-    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
-        raise StudyError(f"{path.name}: UTF-16 text; save it as UTF-8 (TOML files are UTF-8)")
-    if b"\x00" in data:
-        raise StudyError(f"{path.name}: a binary file (it contains NUL bytes), not a TOML "
-                         f"study")
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise StudyError(f"{path.name}: not UTF-8 text (byte 0x{data[exc.start]:02x} at "
-                         f"offset {exc.start}); TOML files are UTF-8") from None
+    """The study file's text: UTF-8 (a byte-order mark is ignored); UTF-16 or binary files
+    are refused with what they seem to be (:func:`~sedmag.core.inputs.read_input_text`)."""
+    return read_input_text(path, "study file", error=StudyError)
 
 
 def _table(data: Mapping[str, Any], key: str, where: str, allowed: Sequence[str],

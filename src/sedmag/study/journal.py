@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from sedmag.core.errors import SedmagError
+from sedmag.core.inputs import collection_paused
 from sedmag.study.tasks import REQUIRED_COLUMNS, ROW_SCHEMA
 
 __all__ = ["MANIFEST_KEYS", "StoreError", "row_identity", "read_journal", "read_manifest"]
@@ -77,7 +78,8 @@ def read_manifest(path: Path, missions: int) -> dict[str, Any]:
               f"missions)"
     try:
         text = path.read_bytes().decode("utf-8")
-        manifest = json.loads(text, parse_constant=_no_constant)
+        with collection_paused():
+            manifest = json.loads(text, parse_constant=_no_constant)
     except OSError as exc:
         raise StoreError(f"store {store}: cannot read {path}: {exc.strerror}; restore it or "
                          f"{discard}") from None
@@ -176,7 +178,8 @@ def _parse_row(line: bytes) -> dict[str, Any]:
     except UnicodeDecodeError as exc:
         raise _RowProblem(f"byte {exc.start + 1} is not UTF-8 text") from None
     try:
-        row = json.loads(text, parse_constant=_no_constant, object_pairs_hook=_pairs)
+        with collection_paused():
+            row = json.loads(text, parse_constant=_no_constant, object_pairs_hook=_pairs)
     except _RowProblem:
         raise
     except (ValueError, RecursionError):
