@@ -35,6 +35,7 @@ from sedmag.cli.options import Note
 from sedmag.cli.reproduce import reproduce
 from sedmag.cli.run import run
 from sedmag.cli.sweep import sweep
+from sedmag.cli.warmup import warmup_command
 from sedmag.core.errors import SedmagError, stop_signal_cause
 from sedmag.planners import planner_names
 
@@ -92,7 +93,7 @@ def planners() -> None:
         click.echo(name)
 
 
-for _command in (run, sweep, reproduce):
+for _command in (run, sweep, reproduce, warmup_command):
     cli.add_command(_command)
 
 

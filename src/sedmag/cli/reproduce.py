@@ -15,9 +15,9 @@ from typing import TYPE_CHECKING, NoReturn
 import click
 
 from sedmag.cli.options import execution_options
-from sedmag.study.executors import Interrupted
 
 if TYPE_CHECKING:
+    from sedmag.study.executors import Interrupted
     from sedmag.study.spec import Study
 
 __all__ = ["reproduce", "interrupted"]
@@ -79,6 +79,7 @@ def reproduce(study_name: str | None, list_: bool, out_dir: str | None, workers:
               report_only: bool, quiet: bool) -> None:
     """Run a study (a shipped name or a .toml file) into a resumable store under
     --out and write --out/report.md; rerun the same command to resume."""
+    from sedmag.study.executors import Interrupted
     from sedmag.study.files import load_study, study_names
     from sedmag.study.report import build_report
     from sedmag.study.runner import run_study

@@ -13,7 +13,7 @@ import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
@@ -32,6 +32,7 @@ from sedmag.cli.options import (
     refuse_conflicts,
     scenario_options,
 )
+from sedmag.cli.warmup import compiling_note
 from sedmag.core.config import (
     ENERGY_MODELS,
     MAX_COORDINATE_M,
@@ -45,7 +46,9 @@ from sedmag.field.shipped import SHIPPED_DEPLOYMENTS, resolve_deployment
 from sedmag.io.commit import Output, write_outputs
 from sedmag.io.flight import DEFAULT_MAX_ITEMS
 from sedmag.planners import get_planner
-from sedmag.world.results import MissionResult
+
+if TYPE_CHECKING:
+    from sedmag.world.results import MissionResult
 
 __all__ = ["run"]
 
@@ -279,6 +282,8 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
                           rotary_wing=RotaryWing(accel_mps2=real_world["accel_mps2"])),
         localization=LocalizationConfig(min_beacons=min_beacons), origin=origin,
         fence_margin_m=_fence_margin(real_world, origin), oracle=oracle, **faults)
+    if not quiet:
+        compiling_note()
     with _mission_progress(enabled=not quiet and _stderr_is_terminal()) as progress:
         result_box.append(run_mission(scenario, planner, seed=seed, progress=progress))
     late = _real_world_outputs(real_world, origin, result())

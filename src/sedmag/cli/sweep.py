@@ -25,11 +25,9 @@ from sedmag.cli.options import (
     scenario_options,
 )
 from sedmag.cli.reproduce import interrupted
+from sedmag.cli.warmup import compiling_note
 from sedmag.core.errors import ConfigError
 from sedmag.io.commit import Output, write_outputs
-from sedmag.study.executors import Interrupted
-from sedmag.study.files import parse_study
-from sedmag.study.runner import run_study
 
 __all__ = ["sweep"]
 
@@ -63,6 +61,8 @@ def _planner_spec(spec: str, common: dict[str, Any]) -> tuple[str, dict[str, Any
 def _sweep_study(planners: tuple[str, ...], options: dict[str, Any],
                  scenario: dict[str, Any], grid: dict[str, list[Any]], seeds: int,
                  first_seed: int) -> Any:
+    from sedmag.study.files import parse_study  # the study layer (scipy.stats): on first use
+
     series = []
     for spec in planners:
         name, opts = _planner_spec(spec, options)
@@ -206,6 +206,11 @@ def sweep(planners_: tuple[str, ...], planner_options: tuple[str, ...],
                              seeds, first_seed)
     except ConfigError as exc:
         raise click.UsageError(str(exc).removeprefix("sweep: ")) from None
+    from sedmag.study.executors import Interrupted
+    from sedmag.study.runner import run_study
+
+    if not quiet:
+        compiling_note()
     with tempfile.TemporaryDirectory(prefix="sedmag-sweep-") as tmp:
         try:
             summary = run_study(study, store_dir or tmp, workers=workers,

@@ -45,7 +45,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import shapely
@@ -53,8 +53,9 @@ import shapely
 from sedmag.core.errors import ConfigError
 from sedmag.field.frame import LocalFrame
 from sedmag.io.geo import drone_paths
-from sedmag.world.flight import fence_polygon
-from sedmag.world.results import MissionResult
+
+if TYPE_CHECKING:
+    from sedmag.world.results import MissionResult
 
 __all__ = ["MissionItem", "mission_items", "split_legs", "leg_paths", "flight_files", "geofence",
            "wpl_text", "qgc_plan_text", "kml_text", "per_drone_paths", "DEFAULT_MAX_ITEMS",
@@ -165,6 +166,8 @@ def split_legs(items: list[MissionItem], max_items: int | None) -> list[list[Mis
 def geofence(result: MissionResult) -> shapely.Polygon:
     """The ``.plan`` inclusion geofence, local metres: the region grown by the mission's
     fence margin (:func:`sedmag.world.flight.fence_polygon`), or the region itself."""
+    from sedmag.world.flight import fence_polygon  # loads the compiled kernels: on first use
+
     region = shapely.Polygon(result.region)
     if result.fence is None:
         return region

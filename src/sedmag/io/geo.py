@@ -10,12 +10,14 @@ from __future__ import annotations
 
 import json
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from sedmag.field.frame import LocalFrame
-from sedmag.world.results import MissionResult
+
+if TYPE_CHECKING:
+    from sedmag.world.results import MissionResult
 
 __all__ = ["estimates_geojson", "path_geojson", "drone_paths", "geodesic_length_m",
            "GEOJSON_DECIMALS"]

@@ -32,23 +32,17 @@ import logging
 import os
 import re
 import sys
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from functools import cache
 from importlib.metadata import EntryPoint, entry_points
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sedmag.core.errors import PlannerError
 from sedmag.core.validation import option_names
-from sedmag.planners import static
-from sedmag.planners.dreams import DreamsPlanner
-from sedmag.planners.sedmag import SedmagPlanner
-from sedmag.planners.ssedmag import (
-    SsedmagPlanner,
-    SsedmagReducedBalancedPlanner,
-    SsedmagReducedPlanner,
-)
-from sedmag.protocol import Planner
+
+if TYPE_CHECKING:
+    from sedmag.protocol import Planner
 
 __all__ = ["BUILTIN", "ENTRY_POINT_GROUP", "Factory", "build", "checked", "entry_point_names",
            "from_portable", "get_planner", "is_import_reference", "planner_names",
@@ -57,25 +51,59 @@ __all__ = ["BUILTIN", "ENTRY_POINT_GROUP", "Factory", "build", "checked", "entry
 
 log = logging.getLogger("sedmag")
 
-Factory = Callable[..., Planner]
+Factory = Callable[..., "Planner"]
 
 #: The entry-point group that installed packages put their planners in.
 ENTRY_POINT_GROUP = "sedmag.planners"
 
-#: The planners that ship with sedmag, by name (read-only).
-BUILTIN: Mapping[str, Factory] = MappingProxyType({
-    "sedmag": SedmagPlanner,
-    "ssedmag": SsedmagPlanner,
-    "ssedmag-reduced": SsedmagReducedPlanner,
-    "ssedmag-reduced-balanced": SsedmagReducedBalancedPlanner,
-    "zcurve": static.ZcurvePlanner,
-    "dreams": DreamsPlanner,
-    "scan": static.ScanPlanner,
-    "double-scan": static.DoubleScanPlanner,
-    "hilbert": static.HilbertPlanner,
-    "circles": static.CirclesPlanner,
-    "lmat": static.LmatPlanner,
-})
+#: Where each built-in planner's class lives: imported when the planner is first looked up,
+#: so that importing the registry (and the CLI) loads no planner, and a zcurve mission never
+#: loads SEDMAG's modules (scipy.stats, the compiled grid).
+_BUILTIN_CLASSES: dict[str, str] = {
+    "sedmag": "sedmag.planners.sedmag:SedmagPlanner",
+    "ssedmag": "sedmag.planners.ssedmag:SsedmagPlanner",
+    "ssedmag-reduced": "sedmag.planners.ssedmag:SsedmagReducedPlanner",
+    "ssedmag-reduced-balanced": "sedmag.planners.ssedmag:SsedmagReducedBalancedPlanner",
+    "zcurve": "sedmag.planners.static:ZcurvePlanner",
+    "dreams": "sedmag.planners.dreams:DreamsPlanner",
+    "scan": "sedmag.planners.static:ScanPlanner",
+    "double-scan": "sedmag.planners.static:DoubleScanPlanner",
+    "hilbert": "sedmag.planners.static:HilbertPlanner",
+    "circles": "sedmag.planners.static:CirclesPlanner",
+    "lmat": "sedmag.planners.static:LmatPlanner",
+}
+
+
+class _Builtins(Mapping[str, Factory]):
+    """The read-only mapping of the built-in planners; a class is imported on first use."""
+
+    def __init__(self, where: Mapping[str, str]) -> None:
+        self._where = MappingProxyType(dict(where))
+        self._loaded: dict[str, Factory] = {}
+
+    def __getitem__(self, name: str) -> Factory:
+        factory = self._loaded.get(name)
+        if factory is None:
+            module_name, _, attr = self._where[name].partition(":")
+            factory = getattr(importlib.import_module(module_name), attr)
+            self._loaded[name] = factory
+        return factory
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._where)
+
+    def __len__(self) -> int:
+        return len(self._where)
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._where
+
+    def __repr__(self) -> str:
+        return f"BUILTIN({', '.join(self._where)})"
+
+
+#: The planners that ship with sedmag, by name (read-only; loaded on first use).
+BUILTIN: Mapping[str, Factory] = _Builtins(_BUILTIN_CLASSES)
 
 #: Planners registered in this process with :func:`register_planner`.
 _REGISTERED: dict[str, Factory] = {}

@@ -48,7 +48,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import binom
 
 __all__ = ["PathModel", "paper_expected_path", "expected_path_per_target", "gray_area",
            "BHH_CONSTANT"]
@@ -85,6 +84,8 @@ def _cases(k: int, n: int, p_hear: float, p_gray: float) -> tuple[np.ndarray, fl
     """Case probabilities of eq. 5 (plus ``N_B = 0``) after ``k`` visited sensors."""
     p_hear = min(max(p_hear, 0.0), 1.0)
     p_gray = min(max(p_gray, 0.0), 1.0)
+    from scipy.stats import binom  # 0.5-1 CPU s to import: on first use
+
     pm = binom.pmf([0, 1, 2], k, p_hear) if k > 0 else np.array([1.0, 0.0, 0.0])
     p3 = max(1.0 - pm.sum(), 0.0)
     y = 1.0 - (1.0 - p_gray) ** max(k - 2, 0)
@@ -174,6 +175,8 @@ def expected_path_per_target(density_per_m2: float, range_m: float, n: int, *,
     lengths = hop + search
     ks = np.unique(np.linspace(0, n - 1, min(n, 200)).astype(int))
     # _cases for every k at once (binom.pmf of 0 trials is [1, 0, 0], as _cases takes it)
+    from scipy.stats import binom
+
     pm = binom.pmf(np.arange(3)[None, :], ks[:, None], p_hear)
     p3 = np.maximum(1.0 - pm.sum(axis=1), 0.0)
     y = 1.0 - (1.0 - p_gray) ** np.maximum(ks - 2, 0)
