@@ -1,24 +1,41 @@
 # All set-up happens here, so a fresh machine with python3 and pip needs nothing else.
+# Two stamps: `make run` installs what running needs (the package and its dependencies,
+# RUN_STAMP); `make test` and the other targets add the dev tools (DEV_STAMP), so neither
+# reinstalls after the other. Both run `sedmag warmup` (numba's kernels compiled once,
+# into the cache beside the modules; about 1 s once they are).
 VENV := .venv
 PY := $(VENV)/bin/python
-STAMP := $(VENV)/.installed
+RUN_STAMP := $(VENV)/.installed-run
+DEV_STAMP := $(VENV)/.installed-dev
+STAMP := $(DEV_STAMP)
 
-.PHONY: run test test-slow lint bench golden mutate clean
+.PHONY: run test test-slow lint bench golden mutate clean warmup
 
-$(STAMP): pyproject.toml
+$(RUN_STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[dev,bench]'
-	touch $(STAMP)
+	$(PY) -m pip install --quiet -e .
+	touch $(RUN_STAMP)
 
-run: $(STAMP)
+$(DEV_STAMP): $(RUN_STAMP) pyproject.toml
+	$(PY) -m pip install --quiet -e '.[dev,bench]'
+	touch $(DEV_STAMP)
+
+# The dev set-up under its older name (scripts and docs that make .venv/.installed).
+$(VENV)/.installed: $(DEV_STAMP)
+	touch $@
+
+warmup: $(RUN_STAMP)
+	$(VENV)/bin/sedmag warmup
+
+run: warmup
 	$(VENV)/bin/sedmag run --planner sedmag --seed 0 --plot mission.png --json mission.json
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests benchmarks examples tools
 	$(VENV)/bin/mypy
 
-test: $(STAMP) lint
+test: $(STAMP) lint warmup
 	$(PY) -m pytest
 
 test-slow: $(STAMP)
