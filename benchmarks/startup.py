@@ -104,7 +104,7 @@ def commands(checkout: Checkout, mission: list[str], repeat: int, repeat_cold: i
 def summary(rows: list[dict[str, Any]]) -> dict[str, Any]:
     return {key: statistics.median(r[key] for r in rows) for key in ("cpu_s", "wall_s",
                                                                      "peak_mb")} | {
-        "runs": len(rows), "note": any("compiling kernels once" in r["stderr"] for r in rows)}
+        "runs": len(rows)}
 
 
 def main() -> None:
@@ -122,7 +122,7 @@ def main() -> None:
     ap.add_argument("--out", default=None, help="also write the results here (JSON)")
     args = ap.parse_args()
     mission = ["-m", "sedmag", "run", "--planner", "sedmag", "--sensors", str(args.sensors),
-               "--seed", str(args.seed)]  # not --quiet: it would hide the compile note
+               "--seed", str(args.seed)]
     load_start = os.getloadavg()
     started = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     this = Checkout(Path(args.checkout).resolve(), args.python)
@@ -152,8 +152,6 @@ def main() -> None:
                       [f"{old['cpu_s']:.2f}", f"{old['wall_s']:.2f}", f"{old['peak_mb']:.0f}",
                        f"{row['cpu_s'] / old['cpu_s']:.2f}"])
         print("| " + " | ".join(cells) + " |")
-    notes = [n for n, r in results["this"].items() if r["note"]]
-    print(f"# the compile note was printed by: {', '.join(notes) or 'none'}")
     if args.out:
         Path(args.out).write_text(json.dumps({"started": started, "load_start": load_start,
                                               "load_end": load_end, **results}, indent=1))

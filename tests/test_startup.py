@@ -8,6 +8,7 @@ empty directory, so they do not depend on (nor touch) the package's own cache.
 from __future__ import annotations
 
 import os
+import pty
 import subprocess
 import sys
 from pathlib import Path
@@ -29,6 +30,26 @@ def _python(code: str, **env: str) -> subprocess.CompletedProcess[str]:
 def _sedmag(*args: str, **env: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "sedmag", *args], capture_output=True,
                           text=True, env={**os.environ, **env}, timeout=600)
+
+
+def _sedmag_on_a_terminal(*args: str, **env: str) -> tuple[int, str]:
+    """``sedmag ARGS`` with stderr on a pseudo-terminal (as a user at a terminal sees it):
+    its exit status and what it wrote there."""
+    master, slave = pty.openpty()
+    proc = subprocess.Popen([sys.executable, "-m", "sedmag", *args], stdout=subprocess.DEVNULL,
+                            stderr=slave, env={**os.environ, **env})
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            data = os.read(master, 4096)
+        except OSError:  # EIO: the child closed the terminal
+            break
+        if not data:
+            break
+        chunks.append(data)
+    os.close(master)
+    return proc.wait(timeout=600), b"".join(chunks).decode(errors="replace")
 
 
 def _cache_files(root: Path) -> list[str]:
@@ -63,10 +84,10 @@ def test_a_cold_cache_is_seen_without_compiling(tmp_path):
 def test_warmup_fills_the_cache_and_a_first_mission_then_compiles_nothing(tmp_path):
     cache = tmp_path / "numba"
     cache.mkdir()
-    first = _sedmag("run", "--planner", "zcurve", "--sensors", "40", "--seed", "1",
-                    NUMBA_CACHE_DIR=str(cache))
-    assert first.returncode == 0, first.stderr
-    assert "sedmag: note: compiling kernels once, about " in first.stderr
+    code, stderr = _sedmag_on_a_terminal("run", "--planner", "zcurve", "--sensors", "40",
+                                         "--seed", "1", NUMBA_CACHE_DIR=str(cache))
+    assert code == 0, stderr
+    assert "sedmag: note: compiling kernels once, about " in stderr
     warm = _sedmag("warmup", NUMBA_CACHE_DIR=str(cache))
     assert warm.returncode == 0, warm.stderr
     assert "every kernel is in numba's cache" in warm.stdout

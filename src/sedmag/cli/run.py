@@ -282,8 +282,8 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
                           rotary_wing=RotaryWing(accel_mps2=real_world["accel_mps2"])),
         localization=LocalizationConfig(min_beacons=min_beacons), origin=origin,
         fence_margin_m=_fence_margin(real_world, origin), oracle=oracle, **faults)
-    if not quiet:
-        compiling_note()
+    if not quiet and _stderr_is_terminal():  # as the progress bar: stderr's one-line
+        compiling_note()                      # contract for scripts stays whole
     with _mission_progress(enabled=not quiet and _stderr_is_terminal()) as progress:
         result_box.append(run_mission(scenario, planner, seed=seed, progress=progress))
     late = _real_world_outputs(real_world, origin, result())

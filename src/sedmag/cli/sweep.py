@@ -6,6 +6,7 @@ in a temporary or kept store; prints a markdown table of means with 95 % interva
 from __future__ import annotations
 
 import math
+import sys
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -209,7 +210,7 @@ def sweep(planners_: tuple[str, ...], planner_options: tuple[str, ...],
     from sedmag.study.executors import Interrupted
     from sedmag.study.runner import run_study
 
-    if not quiet:
+    if not quiet and sys.stderr.isatty():  # a terminal only, as the progress bar
         compiling_note()
     with tempfile.TemporaryDirectory(prefix="sedmag-sweep-") as tmp:
         try:

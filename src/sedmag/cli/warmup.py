@@ -84,7 +84,9 @@ def compile_note(modules: tuple[str, ...] = MISSION_KERNEL_MODULES) -> str | Non
 
 
 def compiling_note() -> None:
-    """Say on stderr, before a mission that must compile, that it does (and how long)."""
+    """Say on stderr, before a mission that must compile, that it does (and how long).
+    The commands call it when stderr is a terminal (as for the progress bar), so that a
+    refused input still ends in one line on a script's stderr."""
     note = compile_note()
     if note is not None:
         click.echo(f"sedmag: note: {note}", err=True)
