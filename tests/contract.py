@@ -15,6 +15,13 @@ from pathlib import Path
 
 from sedmag.cli import main
 
+#: The timeout of every test's wait that only guards against a hang (a child process, a
+#: signal's effect, a worker starting): generous enough never to fire on a slow, loaded
+#: machine (a cold kernel cache under a parallel test run made a 60 s guard fire on a
+#: sweep of one 15-sensor mission), small enough that a real hang still ends the run. No
+#: test asserts on elapsed time: a guard that fires is a hang, never a verdict on speed.
+HANG_GUARD_S = 900.0
+
 
 def run_in_process(args: list[str], cwd: Path) -> tuple[int, str, str]:
     """``sedmag ARGS`` in this process, in ``cwd``; (exit code, stdout, stderr)."""
@@ -33,7 +40,8 @@ def run_in_process(args: list[str], cwd: Path) -> tuple[int, str, str]:
     return code, out.getvalue(), err.getvalue()
 
 
-def run_subprocess(args: list[str], cwd: Path, timeout: float = 60) -> tuple[int, str, str]:
+def run_subprocess(args: list[str], cwd: Path,
+                   timeout: float = HANG_GUARD_S) -> tuple[int, str, str]:
     """``python -m sedmag ARGS`` as a child with a timeout (catches hangs)."""
     proc = subprocess.run([sys.executable, "-m", "sedmag", *args], capture_output=True,
                           text=True, cwd=cwd, timeout=timeout)

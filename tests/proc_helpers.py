@@ -7,6 +7,8 @@ import subprocess
 import sys
 import time
 
+from contract import HANG_GUARD_S
+
 
 def journal_ids(store):
     return [json.loads(line)["task_id"] for line in
@@ -46,7 +48,7 @@ def wait_gone(marker, seconds):
     return not marked_processes(marker)
 
 
-def wait_rows(store, count, seconds=60):
+def wait_rows(store, count, seconds=HANG_GUARD_S):
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline:
         journal = store / "missions.jsonl"

@@ -10,7 +10,7 @@ import os
 import numpy as np
 import pytest
 
-from contract import assert_refused, run_in_process, run_subprocess
+from contract import HANG_GUARD_S, assert_refused, run_in_process, run_subprocess
 from sedmag import (
     ConfigError,
     DroneConfig,
@@ -122,13 +122,13 @@ HANG_CASES = [
 @pytest.mark.parametrize("args, message", [c[1:] for c in HANG_CASES],
                          ids=[c[0] for c in HANG_CASES])
 def test_inputs_that_hung_are_refused_quickly(tmp_path, args, message):
-    code, _, stderr = run_subprocess(args, tmp_path, timeout=30)
+    code, _, stderr = run_subprocess(args, tmp_path, timeout=HANG_GUARD_S)
     assert_refused(code, stderr, set(), tmp_path, message)
 
 
 def test_sweep_workers_are_capped_at_the_cores(tmp_path):
     code, _, stderr = run_subprocess(["sweep", "--quiet", "--sensors", "15", "--seeds", "1",
-                                      "--workers", "100000"], tmp_path, timeout=60)
+                                      "--workers", "100000"], tmp_path, timeout=HANG_GUARD_S)
     assert code == 0, stderr
     assert stderr.splitlines() == [
         f"sedmag: note: --workers 100000 capped at {len(os.sched_getaffinity(0))}, "

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from contract import assert_refused, run_in_process, run_subprocess
+from contract import HANG_GUARD_S, assert_refused, run_in_process, run_subprocess
 from sedmag.core.errors import OutputError
 from sedmag.core.inputs import InputError, read_input
 from sedmag.io.commit import STAGING_PREFIX, commit_files
@@ -120,7 +120,7 @@ def test_run_refuses_an_input_that_is_not_a_regular_file(tmp_path, kind, option,
     try:  # a child with a timeout: a FIFO opened for reading would block for ever
         args = ["run", "--quiet", option, name] + (["--origin", "52.2,0.12"]
                                                    if name.endswith("geojson") else [])
-        code, _, stderr = run_subprocess(args, tmp_path, timeout=60)
+        code, _, stderr = run_subprocess(args, tmp_path, timeout=HANG_GUARD_S)
     finally:
         if held is not None:
             held.close()
@@ -134,7 +134,7 @@ def test_run_refuses_an_input_that_is_not_a_regular_file(tmp_path, kind, option,
 def test_sweep_refuses_a_fifo_deployment(tmp_path):
     _fifo(tmp_path / "d.txt")
     code, _, stderr = run_subprocess(["sweep", "--quiet", "--planner", "zcurve", "--seeds",
-                                      "1", "--deployment", "d.txt"], tmp_path, timeout=60)
+                                      "1", "--deployment", "d.txt"], tmp_path, timeout=HANG_GUARD_S)
     assert_refused(code, stderr, {"d.txt"}, tmp_path, "a FIFO")
 
 
@@ -149,7 +149,7 @@ def test_a_study_whose_deployment_is_a_fifo_is_refused_and_does_not_hang(tmp_pat
     _study(tmp_path, "f")
     _fifo(tmp_path / "f")
     code, _, stderr = run_subprocess(["reproduce", "s.toml", "--out", "out"], tmp_path,
-                                     timeout=60)
+                                     timeout=HANG_GUARD_S)
     assert_refused(code, stderr, {"s.toml", "f"}, tmp_path, "a FIFO")
     assert "deployment file" in stderr
 
@@ -159,7 +159,7 @@ def test_a_study_file_that_is_not_a_regular_file_is_refused(tmp_path, kind):
     path = tmp_path / "s.toml"
     _fifo(path) if kind == "fifo" else path.mkdir()
     code, _, stderr = run_subprocess(["reproduce", "s.toml", "--out", "out"], tmp_path,
-                                     timeout=60)
+                                     timeout=HANG_GUARD_S)
     assert_refused(code, stderr, {"s.toml"}, tmp_path,
                    "a FIFO" if kind == "fifo" else "a directory")
 

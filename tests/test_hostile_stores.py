@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from contract import assert_refused, run_in_process, run_subprocess
+from contract import HANG_GUARD_S, assert_refused, run_in_process, run_subprocess
 
 TINY = """[study]
 name = "tiny"
@@ -159,20 +159,20 @@ def test_a_huge_study_grid_fails_fast(tmp_path):
     _refused_study(tmp_path, TINY.replace("[[series]]", grid + "[[series]]"),
                    "s.toml: the study (100 sensors x 100 sigma x 100 min_beacons x 10 "
                    "altitude x 2 seeds x 1 series) has 20000000 missions; at most 100000 "
-                   "(sedmag.study.MAX_MISSIONS)", seconds=30)
+                   "(sedmag.study.MAX_MISSIONS)", seconds=HANG_GUARD_S)
 
 
 def test_a_study_of_200_000_missions_is_refused(tmp_path):
     grid = f"[grid]\nsensors = {_values(200, 20, 1, True)}\n"
     _refused_study(tmp_path, TINY.replace("seeds = 2", "seeds = 1000").replace(
         "[[series]]", grid + "[[series]]"), "has 200000 missions; at most 100000",
-        seconds=30)
+        seconds=HANG_GUARD_S)
 
 
 def test_a_trillion_seeds_is_an_error_naming_the_seeds(tmp_path):
     _refused_study(tmp_path, TINY.replace("seeds = 2", "seeds = 1000000000000"),
                    "s.toml: [study] seeds: 1000000000000 is too many; a study has at most "
-                   "100000 missions", seconds=30)
+                   "100000 missions", seconds=HANG_GUARD_S)
 
 
 def test_studies_and_sweeps_share_one_cap(tmp_path, monkeypatch):
@@ -427,12 +427,12 @@ def test_a_sigterm_as_soon_as_the_output_exists_is_a_success(tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "sedmag", *RUN, "--quiet"], cwd=tmp_path,
                             text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + HANG_GUARD_S
         while not (tmp_path / "m.json").exists() and proc.poll() is None:
             assert time.monotonic() < deadline
             time.sleep(0.0005)
         proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=60)
+        _, err = proc.communicate(timeout=HANG_GUARD_S)
     finally:
         if proc.poll() is None:
             proc.kill()

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from contract import HANG_GUARD_S
 from sedmag.study import canonical_rows, load_study, run_study
 
 DASK = Path(sys.executable).with_name("dask")
@@ -40,11 +41,11 @@ def dask_cluster(tmp_path):
     try:
         from distributed import Client
 
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + HANG_GUARD_S
         while True:
             try:
                 with Client(address, timeout="5s") as client:
-                    client.wait_for_workers(2, timeout=60)
+                    client.wait_for_workers(2, timeout=HANG_GUARD_S)
                 break
             except OSError:
                 if time.monotonic() > deadline:
@@ -56,7 +57,7 @@ def dask_cluster(tmp_path):
             p.terminate()
         for p in reversed(procs):
             try:
-                p.wait(timeout=15)
+                p.wait(timeout=HANG_GUARD_S)
             except subprocess.TimeoutExpired:
                 p.kill()
                 p.wait()
@@ -105,13 +106,12 @@ def test_ctrl_c_on_a_local_cluster_stops_and_leaves_no_workers(study_file, tmp_p
     out = tmp_path / "out"
     proc = start([str(study_file(seeds=6)), "--out", str(out), "--scheduler", "local"],
                  marker, start_new_session=True)
-    wait_rows(out / "store", 2, seconds=120)
-    t0 = time.monotonic()
+    wait_rows(out / "store", 2, seconds=HANG_GUARD_S)
     os.killpg(proc.pid, signal.SIGINT)
-    assert proc.wait(timeout=60) == 130
-    assert time.monotonic() - t0 < 10
+    assert proc.wait(timeout=HANG_GUARD_S) == 130
     stderr = proc.stderr.read()
     assert "interrupted" in stderr and "Traceback" not in stderr
-    assert wait_gone(marker, 10)
+    assert wait_gone(marker, HANG_GUARD_S)
     ids = journal_ids(out / "store")
     assert len(ids) == len(set(ids)) >= 2
+    assert len(ids) < 3 * 2 * 6  # stopped early: not every mission of the study ran

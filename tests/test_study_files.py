@@ -5,6 +5,7 @@ import sys
 
 import pytest
 
+from contract import HANG_GUARD_S
 from sedmag.core.errors import ConfigError
 from sedmag.study.files import load_study, parse_study, study_names
 from sedmag.study.tasks import ROW_SCHEMA
@@ -110,7 +111,8 @@ def test_unregistered_planner_fails_before_any_mission_in_one_line(tmp_path):
     f = tmp_path / "ghost.toml"
     f.write_text(GOOD.replace('planner = "zcurve"', 'planner = "no-such-planner"', 1))
     proc = subprocess.run([sys.executable, "-m", "sedmag", "reproduce", str(f), "--out",
-                           str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
+                           str(tmp_path / "out")], capture_output=True, text=True,
+                           timeout=HANG_GUARD_S)
     assert proc.returncode == 1
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
     assert "unknown planner 'no-such-planner'" in proc.stderr
@@ -121,14 +123,15 @@ def test_a_bad_file_through_the_cli(tmp_path):
     f = tmp_path / "bad.toml"
     f.write_text(GOOD.replace("region_size = 50", "region_sise = 50"))
     proc = subprocess.run([sys.executable, "-m", "sedmag", "reproduce", str(f), "--out",
-                           str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
+                           str(tmp_path / "out")], capture_output=True, text=True,
+                           timeout=HANG_GUARD_S)
     assert proc.returncode == 1 and proc.stderr.count("\n") == 1
     assert proc.stderr.startswith("sedmag: error: bad.toml: [scenario] region_sise")
 
 
 def test_list_names_every_study():
     proc = subprocess.run([sys.executable, "-m", "sedmag", "reproduce", "--list"],
-                          capture_output=True, text=True, timeout=120)
+                          capture_output=True, text=True, timeout=HANG_GUARD_S)
     assert proc.returncode == 0
     assert [line.split("\t")[0] for line in proc.stdout.splitlines()] == study_names()
 

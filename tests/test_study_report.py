@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 from scipy import stats
 
+from contract import HANG_GUARD_S
 from sedmag.study import load_study
 from sedmag.study.aggregate import Point
 from sedmag.study.claims import evaluate_claim
@@ -25,7 +26,7 @@ def quick_report(tmp_path_factory):
     out = tmp_path_factory.mktemp("quick")
     proc = subprocess.run([sys.executable, "-m", "sedmag", "reproduce", "quick", "--out",
                            str(out), "--format", "pdf"], capture_output=True, text=True,
-                          timeout=120)
+                          timeout=HANG_GUARD_S)
     assert proc.returncode == 0, proc.stderr
     return out, proc
 
@@ -167,11 +168,12 @@ def test_quick_store_opens_in_pandas_with_the_schema(quick_report):
 def test_rerun_of_a_complete_store_runs_nothing_and_redraws(quick_report):
     out, _ = quick_report
     proc = subprocess.run([sys.executable, "-m", "sedmag", "reproduce", "quick", "--out",
-                           str(out), "--quiet"], capture_output=True, text=True, timeout=120)
+                           str(out), "--quiet"], capture_output=True, text=True,
+                           timeout=HANG_GUARD_S)
     assert proc.returncode == 0 and "missions/s" not in proc.stdout
     proc = subprocess.run([sys.executable, "-m", "sedmag", "reproduce", "quick", "--out",
                            str(out), "--report-only"], capture_output=True, text=True,
-                          timeout=120)
+                          timeout=HANG_GUARD_S)
     assert proc.returncode == 0 and "24 of 24 missions" in proc.stdout
 
 
@@ -180,7 +182,8 @@ def test_a_changed_study_is_refused_for_an_existing_store(quick_report, tmp_path
     f = tmp_path / "quick.toml"
     f.write_text(study_path("quick").read_text().replace("seeds = 3", "seeds = 4"))
     proc = subprocess.run([sys.executable, "-m", "sedmag", "reproduce", str(f), "--out",
-                           str(out), "--quiet"], capture_output=True, text=True, timeout=120)
+                           str(out), "--quiet"], capture_output=True, text=True,
+                           timeout=HANG_GUARD_S)
     assert proc.returncode == 1 and proc.stderr.count("\n") == 1
     assert "another definition" in proc.stderr and "--restart" in proc.stderr
 
