@@ -16,6 +16,7 @@ from scipy.spatial import cKDTree
 
 from sedmag import Scenario, get_planner, run_mission
 from sedmag.checks import check_planner, without_wall_times
+from sedmag.core.config import RotaryWing
 from sedmag.core.errors import PlannerError
 from sedmag.field.regions import equal_area_sectors, make_region
 from sedmag.planners.balancing import balance_cells, predict_cell_time
@@ -93,11 +94,28 @@ def test_six_drones_do_not_waste_flight():
 def test_the_split_and_balancing_are_reported():
     r = run_mission(Scenario(sensors=240, drones=6), get_planner("ssedmag-reduced-balanced"),
                     seed=1)
+    """On this field the initial split is unbalanced (predicted 39-117 s), so balancing has
+    work to do: it must move sensors, change the cells, and lower the slowest cell's
+    predicted time; what it reports must add up (a balancer that does nothing fails)."""
     split = r.planner_info["drones"][0]["split"]
     assert len(split["cells_initial"]) == len(split["cells"]) == 6
     assert sum(split["cells"]) == sum(split["cells_initial"])
-    assert max(split["predicted_s"]) <= max(split["predicted_s_initial"])
-    assert all(len(m) == 3 for m in split["moves"])
+    assert max(split["predicted_s_initial"]) > 1.5 * min(split["predicted_s_initial"])
+    assert split["moves"], "balancing moved nothing on an unbalanced split"
+    assert split["cells"] != split["cells_initial"]
+    assert max(split["predicted_s"]) < max(split["predicted_s_initial"]) - 1.0
+    net = [0] * 6
+    for move in split["moves"]:
+        assert len(move) == 3
+        _, source, end = move
+        assert source != end
+        net[source] -= 1
+        net[end] += 1
+    assert [a - b for a, b in zip(split["cells"], split["cells_initial"], strict=True)] == net
+    first = {}
+    for v, source, _ in split["moves"]:
+        first.setdefault(v, source)
+    assert all(split["owner_initial"][v] == source for v, source in first.items())
 
 
 # --- the ground station ------------------------------------------------------------------
@@ -119,12 +137,35 @@ class _Talkers:
             assert mail.from_drone(1) == {"from": 1}
 
 
+class _Impatient(_Talkers):
+    """The same flight as :class:`_Talkers`, but drone 0 does not wait for the post."""
+
+    name = "impatient"
+
+    def plan(self, brief, rng):
+        if brief.drone == 1:
+            yield from super().plan(brief, rng)
+
+
 def test_a_gather_waits_and_the_wait_counts_in_latency():
-    r = run_mission(Scenario(sensors=30, drones=2, region=((0, 0), (60, 0), (60, 30), (0, 30))),
-                    _Talkers(), seed=0)
+    region = ((0, 0), (60, 0), (60, 30), (0, 30))
+    r = run_mission(Scenario(sensors=30, drones=2, region=region), _Talkers(), seed=0)
     assert r.per_drone[0].wait_s == pytest.approx(5.0)
     assert r.per_drone[0].latency_s == pytest.approx(5.0)
     assert r.per_drone[0].path_length_m == 0.0
+    # The wait is hover time: the rotary-wing model charges it at the hover power P(0)
+    # (168.49 W with Table I of Zeng et al.), the paper's model charges nothing for time.
+    hover_w = RotaryWing().hover_power_w
+    assert hover_w == pytest.approx(168.49, abs=0.01)
+    rest = run_mission(Scenario(sensors=30, drones=2, region=region), _Impatient(), seed=0)
+    assert rest.per_drone[0].wait_s == 0.0
+    waited, idle = r.per_drone[0], rest.per_drone[0]
+    assert waited.energy_rotary_wing_j - idle.energy_rotary_wing_j == pytest.approx(
+        hover_w * waited.wait_s, rel=1e-9, abs=1e-9)
+    assert waited.energy_paper_j == idle.energy_paper_j
+    # The drone that posted did not wait and pays the same either way.
+    assert r.per_drone[1].energy_rotary_wing_j == pytest.approx(
+        rest.per_drone[1].energy_rotary_wing_j, rel=1e-12)
 
 
 class _Lonely:
