@@ -3,7 +3,8 @@ Cramer-Rao bound, on 240-sensor paper fields.
 
 The bands come from ``tests/calibration/bands.json``, measured on the *tuning* seeds
 100-119 by ``tests/calibration/calibrate.py`` (see its docstring: mean +- 4 sd / sqrt(3)
-for spend, a range for the heavy-tailed accuracy ratio); the tests check the mean (or
+for spend, a range widened on the log scale for the heavy-tailed, positive accuracy
+ratio); the tests check the mean (or
 the median, where the band says so) over the held-out seeds 0-2. Two-sided: a planner that
 flies 39 % more (WSA's decision rule inverted) fails, and so does one that suddenly
 flies much less or beats its bound by luck of a bug. Regenerate the bands only for a
@@ -46,3 +47,16 @@ def test_spend_and_accuracy_stay_in_their_calibrated_bands(name):
         assert band["low"] <= value <= band["high"], (
             f"{name} {metric}: {band['statistic']} {value:.4f} over seeds {TEST_SEEDS} is outside "
             f"[{band['low']}, {band['high']}] (tuning mean {band['mean']}, sd {band['sd']})")
+
+
+@pytest.mark.parametrize("name", sorted(CALIBRATION["bands"]))
+def test_every_band_can_fail_on_both_sides(name):
+    """Each band's lower end is one a broken planner can cross: positive, above half the
+    tuning mean (a band reaching down to 0, as the linear-scale ratio band of SSEDMAG once
+    did at -0.044, accepts anything), and the accuracy ratio's lower end close to 1 (a
+    CRLB computed 1.3x too large takes the median of seeds 0-2 below it for SEDMAG,
+    SSEDMAG-reduced and DREAMS, 1.6x for SSEDMAG: measured by that edit in world/score.py)."""
+    for metric, band in CALIBRATION["bands"][name].items():
+        assert 0.5 * band["mean"] < band["low"] < band["mean"] < band["high"] < 2 * band["mean"], (
+            name, metric, band)
+    assert CALIBRATION["bands"][name]["rmse_over_crlb"]["low"] > 0.8

@@ -5,8 +5,12 @@ assertions or by docs/results.md) and prints, per planner and metric, the mean a
 sample sd of the per-mission value, and the band that tests apply to their own ``k``
 missions: for spend metrics, to the mean of the k, mean +- 4 sd / sqrt(k); for the
 accuracy ratio RMSE / CRLB, which has a heavy right tail (a mission in twenty or so has
-one sensor metres off), to the median of the k, [min - sd, max + sd] of the tuning
-missions. Run:
+one sensor metres off), to the median of the k, the range of the tuning missions widened
+by one sd **on the log scale**, ``[min / e^s, max * e^s]`` with ``s`` the sd of
+``log(ratio)``. A positive ratio's band on the linear scale, ``[min - sd, max + sd]``, had
+a lower end below zero for SSEDMAG (-0.044), which no mission can cross; on the log scale
+the lower end stays positive and near the smallest tuning ratio (about 0.83-0.90), so a
+bound computed too large fails. Run:
 
     .venv/bin/python tests/calibration/calibrate.py > tests/calibration/bands.json
 """
@@ -49,8 +53,9 @@ def main() -> None:
         for key, stats in metrics.items():
             v = np.asarray(stats.pop("values"))
             mean, sd = float(v.mean()), float(v.std(ddof=1))
-            if key in ROBUST:
-                low, high, statistic = v.min() - sd, v.max() + sd, "median"
+            if key in ROBUST:  # positive and heavy-tailed: widen on the log scale
+                s = float(np.log(v).std(ddof=1))
+                low, high, statistic = v.min() * np.exp(-s), v.max() * np.exp(s), "median"
             else:
                 half = 4.0 * sd / np.sqrt(TEST_MISSIONS)
                 low, high, statistic = mean - half, mean + half, "mean"
