@@ -10,7 +10,6 @@ import json
 import os
 import socket
 import stat
-import time
 from pathlib import Path
 
 import pytest
@@ -171,14 +170,22 @@ def test_a_missing_study_deployment_says_it_cannot_be_read(tmp_path):
     assert "nope.txt: no such file" in stderr and "cannot write" not in stderr
 
 
+def _bytes_read() -> int:
+    """Bytes this process has read so far (``rchar`` of /proc/self/io): work, not time."""
+    for line in Path("/proc/self/io").read_text().splitlines():
+        if line.startswith("rchar:"):
+            return int(line.split()[1])
+    raise AssertionError("no rchar in /proc/self/io")
+
+
 def test_an_oversize_geojson_deployment_is_refused_unread(tmp_path):
     big = tmp_path / "d.geojson"
     with open(big, "wb") as fh:  # sparse: 100 MB on paper, nothing on disk
         fh.truncate(100 * 10**6)
-    start = time.perf_counter()
+    read_before = _bytes_read()
     code, _, stderr = run_in_process(["run", "--quiet", "--deployment", "d.geojson",
                                       "--origin", "52.2,0.12"], tmp_path)
-    assert time.perf_counter() - start < 10
+    assert _bytes_read() - read_before < 10**7  # unread: not the 100 MB, not the 64 MiB cap
     assert_refused(code, stderr, {"d.geojson"}, tmp_path, "100000000 bytes")
     assert "67108864" in stderr and "MAX_INPUT_BYTES" in stderr
 

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import json
 import os
-import time
 
 import pytest
 
@@ -63,16 +62,25 @@ def test_depth_is_counted_outside_strings_only(tmp_path):
     assert list(ids) == [1]
 
 
-def test_a_million_and_one_points_are_refused_fast_naming_the_cap(tmp_path):
+def test_a_million_and_one_points_are_refused_fast_naming_the_cap(tmp_path, monkeypatch):
     body = ",".join('{"geometry":{"type":"Point","coordinates":[0.1,52.2]},"id":' + str(k)
                     + "}" for k in range(1_000_001))
     (tmp_path / "big.geojson").write_text('{"type":"FeatureCollection","features":['
                                           + body + "]}")
     assert os.path.getsize(tmp_path / "big.geojson") < 64 * 2**20  # under the size cap
-    start = time.perf_counter()
+    # refused by the prescan, before the JSON parser builds a million features (the main
+    # branch parsed them all, 60 s): work counted by a parser that must not be called
+    import types
+
+    import sedmag.field.geojson as geojson
+
+    def parser_called(*args, **kwargs):
+        raise AssertionError("the JSON parser ran on a file the prescan should refuse")
+
+    monkeypatch.setattr(geojson, "json", types.SimpleNamespace(
+        loads=parser_called, JSONDecodeError=json.JSONDecodeError))
     stderr = run_refused(tmp_path, {}, ["--deployment", "big.geojson", *ORIGIN],
                          "more than 1000000 positions")
-    assert time.perf_counter() - start < 30  # the main branch took 60 s
     assert "MAX_POSITIONS" in stderr and "components" not in stderr
 
 
