@@ -10,12 +10,11 @@ import json
 import os
 import socket
 import stat
-import time
 from pathlib import Path
 
 import pytest
 
-from contract import assert_refused, run_in_process, run_subprocess
+from contract import HANG_GUARD_S, assert_refused, run_in_process, run_subprocess
 from sedmag.core.errors import OutputError
 from sedmag.core.inputs import InputError, read_input
 from sedmag.io.commit import STAGING_PREFIX, commit_files
@@ -120,7 +119,7 @@ def test_run_refuses_an_input_that_is_not_a_regular_file(tmp_path, kind, option,
     try:  # a child with a timeout: a FIFO opened for reading would block for ever
         args = ["run", "--quiet", option, name] + (["--origin", "52.2,0.12"]
                                                    if name.endswith("geojson") else [])
-        code, _, stderr = run_subprocess(args, tmp_path, timeout=60)
+        code, _, stderr = run_subprocess(args, tmp_path, timeout=HANG_GUARD_S)
     finally:
         if held is not None:
             held.close()
@@ -134,7 +133,7 @@ def test_run_refuses_an_input_that_is_not_a_regular_file(tmp_path, kind, option,
 def test_sweep_refuses_a_fifo_deployment(tmp_path):
     _fifo(tmp_path / "d.txt")
     code, _, stderr = run_subprocess(["sweep", "--quiet", "--planner", "zcurve", "--seeds",
-                                      "1", "--deployment", "d.txt"], tmp_path, timeout=60)
+                                      "1", "--deployment", "d.txt"], tmp_path, timeout=HANG_GUARD_S)
     assert_refused(code, stderr, {"d.txt"}, tmp_path, "a FIFO")
 
 
@@ -149,7 +148,7 @@ def test_a_study_whose_deployment_is_a_fifo_is_refused_and_does_not_hang(tmp_pat
     _study(tmp_path, "f")
     _fifo(tmp_path / "f")
     code, _, stderr = run_subprocess(["reproduce", "s.toml", "--out", "out"], tmp_path,
-                                     timeout=60)
+                                     timeout=HANG_GUARD_S)
     assert_refused(code, stderr, {"s.toml", "f"}, tmp_path, "a FIFO")
     assert "deployment file" in stderr
 
@@ -159,7 +158,7 @@ def test_a_study_file_that_is_not_a_regular_file_is_refused(tmp_path, kind):
     path = tmp_path / "s.toml"
     _fifo(path) if kind == "fifo" else path.mkdir()
     code, _, stderr = run_subprocess(["reproduce", "s.toml", "--out", "out"], tmp_path,
-                                     timeout=60)
+                                     timeout=HANG_GUARD_S)
     assert_refused(code, stderr, {"s.toml"}, tmp_path,
                    "a FIFO" if kind == "fifo" else "a directory")
 
@@ -171,14 +170,22 @@ def test_a_missing_study_deployment_says_it_cannot_be_read(tmp_path):
     assert "nope.txt: no such file" in stderr and "cannot write" not in stderr
 
 
+def _bytes_read() -> int:
+    """Bytes this process has read so far (``rchar`` of /proc/self/io): work, not time."""
+    for line in Path("/proc/self/io").read_text().splitlines():
+        if line.startswith("rchar:"):
+            return int(line.split()[1])
+    raise AssertionError("no rchar in /proc/self/io")
+
+
 def test_an_oversize_geojson_deployment_is_refused_unread(tmp_path):
     big = tmp_path / "d.geojson"
     with open(big, "wb") as fh:  # sparse: 100 MB on paper, nothing on disk
         fh.truncate(100 * 10**6)
-    start = time.perf_counter()
+    read_before = _bytes_read()
     code, _, stderr = run_in_process(["run", "--quiet", "--deployment", "d.geojson",
                                       "--origin", "52.2,0.12"], tmp_path)
-    assert time.perf_counter() - start < 10
+    assert _bytes_read() - read_before < 10**7  # unread: not the 100 MB, not the 64 MiB cap
     assert_refused(code, stderr, {"d.geojson"}, tmp_path, "100000000 bytes")
     assert "67108864" in stderr and "MAX_INPUT_BYTES" in stderr
 
