@@ -146,13 +146,14 @@ sweep_single = st.one_of(
 @FAST
 @given(args=st.lists(sweep_single, max_size=4).map(lambda ps: [a for p in ps for a in p]))
 def test_sweep_command_lines_keep_the_contract(monkeypatch, args):
-    import sedmag.cli.sweep
+    import sedmag.study.runner
 
     def no_missions(study, store_dir, **_):
         raise StopBeforeFlying
 
-    # sweep runs through the study runner; the contract here is about the command line
-    monkeypatch.setattr(sedmag.cli.sweep, "run_study", no_missions)
+    # sweep runs through the study runner (imported when the command runs); the contract
+    # here is about the command line
+    monkeypatch.setattr(sedmag.study.runner, "run_study", no_missions)
     with tempfile.TemporaryDirectory() as tmp:
         check_contract(["sweep", "--quiet", *args], Path(tmp))
 
