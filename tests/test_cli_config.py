@@ -160,3 +160,11 @@ def test_the_metrics_table_prints_the_range_and_the_altitude(capsys):
     out = capsys.readouterr().out
     assert "scenario.sensor_range_m" in out and "72.05" in out
     assert "scenario.altitude_m" in out
+
+
+def test_the_metrics_table_summarizes_per_drone_lists(capsys):
+    main(["run", "--planner", "ssedmag", "--drones", "3", "--sensors", "80", "--seed", "0"])
+    out = capsys.readouterr().out
+    line = next(ln for ln in out.splitlines() if ln.startswith("planner_info.drones"))
+    assert line.split(None, 1)[1] == "3 entries (in full in --json)"
+    assert max(len(ln) for ln in out.splitlines()) < 150

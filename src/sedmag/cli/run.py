@@ -344,6 +344,9 @@ def _mission_progress(*, enabled: bool) -> Iterator[Callable[[int, int], None] |
         yield update
 
 
+MAX_CELL_CHARS = 100  # a table cell longer than this is summarized
+
+
 def _metrics_table(result: MissionResult) -> str:
     from sedmag.io.plots import format_energy
     m = result.metrics()
@@ -359,7 +362,12 @@ def _metrics_table(result: MissionResult) -> str:
     def fmt(v: Any) -> str:
         if isinstance(v, float):
             return f"{v:.6g}" if math.isfinite(v) else "n/a"
-        return "n/a" if v is None else str(v)
+        text = "n/a" if v is None else str(v)
+        if isinstance(v, (list, dict)) and len(text) > MAX_CELL_CHARS:
+            # A per-drone list would fill the screen; the JSON keeps all of it.
+            kind = "entries" if isinstance(v, list) else "keys"
+            return f"{len(v)} {kind} (in full in --json)"
+        return text
 
     lines = [f"{k:<{width}}  {fmt(v)}" for k, v in rows]
     if len(result.per_drone) > 1:
