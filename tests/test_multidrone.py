@@ -8,7 +8,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 import pytest
 import shapely
-from hypothesis import example, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
@@ -214,8 +214,7 @@ def test_roots_go_to_the_nearest_replier_not_yet_taken():
 @given(n=st.integers(20, 150), drones=st.integers(2, 9), seed=st.integers(0, 10**6))
 def test_cells_are_connected_rooted_and_cover_every_sensor(n, drones, seed):
     links = geometric(n, float(np.sqrt(n / 0.03)), seed)
-    if connected_components(links, directed=False)[0] != 1:
-        return
+    assume(connected_components(links, directed=False)[0] == 1)  # the rules assume one piece
     rng = np.random.default_rng(seed)
     eligible = np.ones(n, dtype=bool)
     roots = [int(r) for r in rng.choice(n, size=min(drones, n), replace=False)]
@@ -229,8 +228,7 @@ def test_cells_are_connected_rooted_and_cover_every_sensor(n, drones, seed):
 @given(n=st.integers(30, 120), seed=st.integers(0, 10**6))
 def test_repair_reconnects_a_scrambled_split(n, seed):
     links = geometric(n, float(np.sqrt(n / 0.03)), seed)
-    if connected_components(links, directed=False)[0] != 1:
-        return
+    assume(connected_components(links, directed=False)[0] == 1)  # the rules assume one piece
     rng = np.random.default_rng(seed)
     roots = [int(r) for r in rng.choice(n, size=3, replace=False)]
     owner = rng.integers(-1, 3, size=n)  # random owners, some none: disconnected cells
@@ -250,8 +248,7 @@ def test_repair_reconnects_a_scrambled_split(n, seed):
 def test_balancing_lowers_the_predicted_bottleneck_and_keeps_cells_connected(n, seed,
                                                                             predictor):
     links = geometric(n, float(np.sqrt(n / 0.03)), seed)
-    if connected_components(links, directed=False)[0] != 1:
-        return
+    assume(connected_components(links, directed=False)[0] == 1)  # the rules assume one piece
     eligible = np.ones(n, dtype=bool)
     roots = [0, 1]  # two roots next to each other in index, anywhere in the field
     owner = graph_cells(links, roots, eligible)
