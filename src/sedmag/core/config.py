@@ -260,6 +260,14 @@ def radio_preset(name: str, **overrides: object) -> RadioConfig:
 
 _G = 9.80665  # standard gravity, m/s^2
 
+
+def _finite_at_least(value: float, low: float, *, strict: bool) -> bool:
+    """Whether ``value`` is a finite number above ``low`` (or at it, unless ``strict``)."""
+    if not isinstance(value, numbers.Real):
+        return False
+    x = float(value)
+    return math.isfinite(x) and (x > low if strict else x >= low)
+
 # Gauss-Legendre nodes on [0, 1] for the acceleration phases (P is smooth in V).
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
 _GL_X, _GL_W = (_GL_X + 1.0) / 2.0, _GL_W / 2.0
@@ -298,15 +306,20 @@ class RotaryWing:
     accel_mps2: float | None = None
 
     def __post_init__(self) -> None:
+        # every parameter is a finite number (an infinite power or speed is no drone)
         for name in ("blade_profile_w", "induced_w", "fuselage_drag_ratio",
                      "air_density_kg_m3", "rotor_solidity", "rotor_disc_area_m2"):
-            if not getattr(self, name) >= 0:
-                raise ConfigError(f"RotaryWing.{name}={getattr(self, name)} must be >= 0")
+            if not _finite_at_least(getattr(self, name), 0.0, strict=False):
+                raise ConfigError(f"RotaryWing.{name}={getattr(self, name)} must be a finite "
+                                  f"number >= 0")
         for name in ("tip_speed_mps", "induced_velocity_mps", "weight_n"):
-            if not getattr(self, name) > 0:
-                raise ConfigError(f"RotaryWing.{name}={getattr(self, name)} must be > 0")
-        if self.accel_mps2 is not None and not self.accel_mps2 > 0:
-            raise ConfigError(f"accel_mps2={self.accel_mps2} must be > 0 m/s^2 (or None)")
+            if not _finite_at_least(getattr(self, name), 0.0, strict=True):
+                raise ConfigError(f"RotaryWing.{name}={getattr(self, name)} must be a finite "
+                                  f"number > 0")
+        if self.accel_mps2 is not None and not _finite_at_least(self.accel_mps2, 0.0,
+                                                                strict=True):
+            raise ConfigError(f"accel_mps2={self.accel_mps2} must be a finite number > 0 "
+                              f"m/s^2 (or None)")
 
     def power_w(self, speed_mps: float | np.ndarray) -> np.ndarray:
         """Propulsion power P(V), W, at horizontal speed ``speed_mps`` (m/s)."""
