@@ -29,6 +29,7 @@ KERNEL_MODULES = (
     "sedmag.physics.grid",
     "sedmag.physics.localization",
     "sedmag.world.truth",
+    "sedmag.world.truth_kernels",
     "sedmag.planning.graph",
     "sedmag.planning.ordering.oracle_kernels",
     "sedmag.planning.ordering.tour_kernels",
@@ -37,7 +38,7 @@ KERNEL_MODULES = (
 #: The modules whose kernels every generated-field mission compiles (a 480-sensor sedmag
 #: mission compiles exactly these; the graph and sparse-order kernels only some planners
 #: and large fields need).
-MISSION_KERNEL_MODULES = KERNEL_MODULES[:4]
+MISSION_KERNEL_MODULES = KERNEL_MODULES[:5]
 
 #: Compile time of one kernel, CPU s: a first 480-sensor sedmag mission compiled its ten
 #: kernels in 17.4 CPU s (18.4 s wall) on the 2-core machine, 2026-12-22, under load.

@@ -17,7 +17,7 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["BallGrid"]
+__all__ = ["BallGrid", "ball_indices"]
 
 
 class BallGrid:
@@ -51,11 +51,23 @@ class BallGrid:
         self._ptr = np.zeros(self._nx * self._ny + 1, dtype=np.int64)
         np.cumsum(np.bincount(key, minlength=self._nx * self._ny), out=self._ptr[1:])
 
+    def arrays(self) -> tuple:
+        """The grid as one tuple, for compiled callers of :func:`ball_indices`."""
+        return (self._x, self._y, self._order, self._ptr, self._x0, self._y0, self._cell,
+                self._nx, self._ny)
+
     def query(self, point: tuple[float, float], r: float) -> np.ndarray:
         """Indices (increasing, int64) of the points within ``r`` (m) of ``point`` (m)."""
         return _ball(self._x, self._y, self._order, self._ptr, self._x0, self._y0,
                      self._cell, self._nx, self._ny, float(point[0]), float(point[1]),
                      float(r))
+
+
+@numba.njit(cache=True, nogil=True)
+def ball_indices(grid: tuple, px: float, py: float, r: float) -> np.ndarray:
+    """:meth:`BallGrid.query` from compiled code, ``grid`` being :meth:`BallGrid.arrays`."""
+    return _ball(grid[0], grid[1], grid[2], grid[3], grid[4], grid[5], grid[6], grid[7],
+                 grid[8], px, py, r)
 
 
 @numba.njit(cache=True, nogil=True)

@@ -445,49 +445,58 @@ def _trilaterate_kernel(offsets: np.ndarray, wx_all: np.ndarray, wy_all: np.ndar
 
 
 @_jit
+def can_localize_one(wx_all: np.ndarray, wy_all: np.ndarray, lo: int, hi: int,
+                     min_beacons: int, tol_m: float) -> bool:
+    """:func:`can_localize` of one sensor whose waypoints are rows ``lo:hi`` of
+    ``wx_all, wy_all`` (the body of :func:`can_localize_ragged`'s kernel, also called
+    by the simulator's per-beacon kernel, :mod:`sedmag.world.truth_kernels`)."""
+    m = hi - lo
+    if m < min_beacons:
+        return False
+    tol2 = tol_m * tol_m
+    distinct = 0
+    for i in range(lo, hi):
+        duplicate = False
+        for j in range(lo, i):
+            dx, dy = wx_all[i] - wx_all[j], wy_all[i] - wy_all[j]
+            if dx * dx + dy * dy < tol2:
+                duplicate = True
+                break
+        if not duplicate:
+            distinct += 1
+    if distinct < min_beacons:
+        return False
+    mx = 0.0
+    my = 0.0
+    for i in range(lo, hi):
+        mx += wx_all[i]
+        my += wy_all[i]
+    mx /= m
+    my /= m
+    sxx = 0.0
+    syy = 0.0
+    sxy = 0.0
+    for i in range(lo, hi):
+        cx, cy = wx_all[i] - mx, wy_all[i] - my
+        sxx += cx * cx
+        syy += cy * cy
+        sxy += cx * cy
+    sxx /= m
+    syy /= m
+    sxy /= m
+    half_trace = 0.5 * (sxx + syy)
+    root = math.sqrt(max(0.25 * (sxx - syy) ** 2 + sxy * sxy, 0.0))
+    return math.sqrt(max(half_trace - root, 0.0)) >= tol_m
+
+
+@_jit
 def _can_localize_kernel(offsets: np.ndarray, wx_all: np.ndarray, wy_all: np.ndarray,
                          min_beacons: int, tol_m: float) -> np.ndarray:
     n = offsets.shape[0] - 1
     out = np.zeros(n, dtype=np.bool_)
-    tol2 = tol_m * tol_m
     for sensor in range(n):
-        lo, hi = offsets[sensor], offsets[sensor + 1]
-        m = hi - lo
-        if m < min_beacons:
-            continue
-        distinct = 0
-        for i in range(lo, hi):
-            duplicate = False
-            for j in range(lo, i):
-                dx, dy = wx_all[i] - wx_all[j], wy_all[i] - wy_all[j]
-                if dx * dx + dy * dy < tol2:
-                    duplicate = True
-                    break
-            if not duplicate:
-                distinct += 1
-        if distinct < min_beacons:
-            continue
-        mx = 0.0
-        my = 0.0
-        for i in range(lo, hi):
-            mx += wx_all[i]
-            my += wy_all[i]
-        mx /= m
-        my /= m
-        sxx = 0.0
-        syy = 0.0
-        sxy = 0.0
-        for i in range(lo, hi):
-            cx, cy = wx_all[i] - mx, wy_all[i] - my
-            sxx += cx * cx
-            syy += cy * cy
-            sxy += cx * cy
-        sxx /= m
-        syy /= m
-        sxy /= m
-        half_trace = 0.5 * (sxx + syy)
-        root = math.sqrt(max(0.25 * (sxx - syy) ** 2 + sxy * sxy, 0.0))
-        out[sensor] = math.sqrt(max(half_trace - root, 0.0)) >= tol_m
+        out[sensor] = can_localize_one(wx_all, wy_all, offsets[sensor], offsets[sensor + 1],
+                                       min_beacons, tol_m)
     return out
 
 

@@ -14,6 +14,7 @@ from scipy.sparse import coo_matrix, csr_matrix, triu
 
 from sedmag.core.config import Scenario
 from sedmag.core.errors import ProtocolViolation
+from sedmag.core.pathloss import FREE_SPACE_1M_DB
 from sedmag.field.deployment import Deployment, unit_disk_graph
 from sedmag.physics.bounds import crlb_scale
 from sedmag.physics.grid import BallGrid
@@ -32,6 +33,7 @@ from sedmag.protocol import (
     Estimates,
     NeighbourTables,
 )
+from sedmag.world import truth_kernels as tk
 from sedmag.world.faults import FaultState
 
 __all__ = ["RANGE_CLASSES", "World"]
@@ -47,13 +49,20 @@ class World:
     ----------
     deployment : true positions (never handed to a planner).
     scenario : radio, drone and localization parameters.
-    rng : the radio's generator: Hello measurements are drawn here at construction,
-        then one shadowing draw per (beacon, hearer) in mission order.
+    rng : the radio's generator, the world's own: Hello measurements are drawn here at
+        construction, then one shadowing draw per (beacon, candidate hearer) in mission
+        order (standard normals drawn ahead in blocks, :meth:`_normals`, under the
+        default channel: the same numbers, in the same order, the generator left further
+        on).
     faults : dead sensors and beacon loss (:mod:`sedmag.world.faults`); None: none.
+    compiled : each beacon in one compiled call (:mod:`sedmag.world.truth_kernels`)
+        where it can (the default channel, no faults); False: always the numpy path, the
+        reference the tests compare it with (the same results, bit for bit).
     """
 
     def __init__(self, deployment: Deployment, scenario: Scenario,
-                 rng: np.random.Generator, faults: FaultState | None = None) -> None:
+                 rng: np.random.Generator, faults: FaultState | None = None, *,
+                 compiled: bool = True) -> None:
         self._truth = deployment.positions
         self._grid = BallGrid(self._truth, scenario.radio.sensor_range_m)
         lo, hi = self._truth.min(axis=0), self._truth.max(axis=0)
@@ -83,6 +92,17 @@ class World:
         self._stale = np.zeros(n, dtype=bool)
         self._base_range_m = float(ground_to_slant(scenario.radio.sensor_range_m, self._h))
         self.received_by_range = dict.fromkeys(RANGE_CLASSES, 0)
+        # one compiled call per beacon (truth_kernels) under the default channel without
+        # faults; the air-to-ground channel and faults take the numpy path
+        self._compiled = compiled and scenario.radio.channel != "a2g" and faults is None
+        self._grid_arrays = self._grid.arrays()
+        self._z = np.empty(0)  # standard normals drawn ahead; _counters[1] of them used
+        self._counters = np.zeros(3, dtype=np.int64)  # [receptions, normals used, -]
+        self._kernel_radio: dict[float, np.ndarray] = {}  # beacon range -> parameters
+        loc = scenario.localization
+        self._kernel_flags = np.array([scenario.radio.two_slope,
+                                       scenario.radio.reception == "disk",
+                                       loc.min_beacons], dtype=np.int64)
 
     def _measure_links(self) -> csr_matrix:
         """Hello phase: each link's length from the mean of its two RSS estimates."""
@@ -123,18 +143,98 @@ class World:
         ``probe`` for a WSA probe, else ``base`` up to the slant range covering the sensor
         range, else ``ramp`` (any wider beacon: a repeat after silence, a power ramp, a
         full-power search)."""
-        radio = self._scenario.radio
         sent_from = position  # the true position; the beacon carries the reported one
         if self._gnss_sigma_m > 0:
-            dx, dy = self._rng.normal(0.0, self._gnss_sigma_m, 2)
+            if self._compiled:
+                z = self._normals(2)
+                dx, dy = 0.0 + self._gnss_sigma_m * z[0], 0.0 + self._gnss_sigma_m * z[1]
+                self._counters[1] += 2
+            else:
+                dx, dy = self._rng.normal(0.0, self._gnss_sigma_m, 2)
             sent_from = (position[0] + float(dx), position[1] + float(dy))
         # every sensor lies within `farthest` of the beacon: a wider query finds no more
         farthest = math.dist(sent_from, self._centre) + self._half_diagonal + 1.0
         ground = self._reach_of.get(range_m)
         if ground is None:  # a pure function of the range: computed once per range
-            ground = float(slant_to_ground(candidate_range(range_m, radio), self._h))
+            ground = float(slant_to_ground(candidate_range(range_m, self._scenario.radio),
+                                           self._h))
             self._reach_of[range_m] = ground
         reach = min(ground, farthest)
+        if self._compiled:
+            hearers, distances, ready = self._beacon_compiled(sent_from, reach, position,
+                                                              range_m)
+        else:
+            hearers, distances, ready = self._beacon_numpy(sent_from, reach, position,
+                                                           range_m)
+        kind = "probe" if probe else (
+            "base" if range_m <= self._base_range_m * (1 + 1e-9) else "ramp")
+        self.received_by_range[kind] += int(hearers.shape[0])
+        newly = self._localize_ready(ready)
+        self._stale[newly] = True  # (the hearers localized before are marked stale too)
+        return BeaconHeard((float(position[0]), float(position[1])), hearers, distances,
+                           newly)
+
+    def _normals(self, k: int) -> np.ndarray:
+        """The next ``k`` (at least) standard normals of the radio's generator, from
+        ``self._z[self._counters[1]:]``, drawn ahead in blocks (the unused tail kept)."""
+        used = int(self._counters[1])
+        if used + k > self._z.shape[0]:
+            block = max(k, 4096, self._z.shape[0] // 2)
+            self._z = np.concatenate([self._z[used:], self._rng.standard_normal(block)])
+            self._counters[1] = used = 0
+        return self._z[used:]
+
+    def _beacon_params(self, range_m: float) -> np.ndarray:
+        params = self._kernel_radio.get(range_m)
+        if params is None:
+            radio = self._scenario.radio
+            params = np.zeros(10)
+            params[[tk.R_H, tk.R_RANGE, tk.R_PL_REF, tk.R_REF, tk.R_SIGMA, tk.R_TX,
+                    tk.R_TOL, tk.R_TEN]] = (
+                self._h, range_m, radio.pl_ref_db, radio.ref_distance_m, radio.sigma_db,
+                radio.tx_power_dbm, self._scenario.localization.collinearity_tol_m, 10.0)
+            params[tk.R_TEN_N] = 10.0 * radio.exponent  # as path_loss_db computes it
+            params[tk.R_LOSS_AT_REF] = FREE_SPACE_1M_DB + 20.0 * np.log10(
+                radio.ref_distance_m)  # as inverse_path_loss does
+            self._kernel_radio[range_m] = params
+        return params
+
+    def _beacon_compiled(self, sent_from: tuple[float, float], reach: float,
+                         position: tuple[float, float],
+                         range_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(hearers, their ground distances (m), the ready ones) of a beacon, in one
+        compiled call (:func:`~sedmag.world.truth_kernels.beacon_kernel`); the numpy
+        form is :meth:`_beacon_numpy`."""
+        params = self._beacon_params(range_m)
+        while True:
+            status, hearers, distances, ready = tk.beacon_kernel(
+                self._grid_arrays, float(sent_from[0]), float(sent_from[1]), float(reach),
+                float(position[0]), float(position[1]), params, self._kernel_flags,
+                self._z, self._counters, self._rx_w, self._rx_s, self._rx_next,
+                self._rx_head, self._rx_tail, self._rx_per_sensor, self.localized,
+                self._stale)
+            if status == tk.BEACON_OK:
+                self._rx_count = int(self._counters[0])
+                return hearers, distances, ready
+            candidates = int(self._counters[2])  # then nothing changed: make room, again
+            if status == tk.BEACON_MORE_DRAWS:
+                self._normals(candidates)
+            else:
+                self._grow(self._rx_count + candidates)
+
+    def _grow(self, end: int) -> None:
+        """Room for receptions up to ``end`` in the flat reception arrays."""
+        if end > self._rx_s.shape[0]:
+            cap = max(self._rx_s.shape[0] * 3 // 2, end)
+            self._rx_w = np.resize(self._rx_w, (cap, 2))
+            self._rx_s = np.resize(self._rx_s, cap)
+            self._rx_next = np.resize(self._rx_next, cap)
+
+    def _beacon_numpy(self, sent_from: tuple[float, float], reach: float,
+                      position: tuple[float, float],
+                      range_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`_beacon_compiled` in numpy, with the air-to-ground channel and faults."""
+        radio = self._scenario.radio
         near = self._grid.query(sent_from, reach)  # = cKDTree.query_ball_point, sorted
         ground_sq = ((self._truth[near] - sent_from) ** 2).sum(axis=1)
         true_slant = np.sqrt(ground_sq + self._h * self._h)
@@ -148,24 +248,16 @@ class World:
         if self.faults is not None:
             keep = self.faults.filter_hearers(hearers)
             hearers, measured = hearers[keep], measured[keep]
-        kind = "probe" if probe else (
-            "base" if range_m <= self._base_range_m * (1 + 1e-9) else "ramp")
-        self.received_by_range[kind] += int(hearers.shape[0])
         self._record(hearers, position, measured)
-        newly = self._localize_ready(hearers)
+        ready = self._ready(hearers)
         self._stale[hearers[self.localized[hearers]]] = True
-        return BeaconHeard((float(position[0]), float(position[1])), hearers,
-                           slant_to_ground(measured, self._h), newly)
+        return hearers, slant_to_ground(measured, self._h), ready
 
     def _record(self, hearers: np.ndarray, position: tuple[float, float],
                 measured: np.ndarray) -> None:
         k = hearers.shape[0]
         start, end = self._rx_count, self._rx_count + k
-        if end > self._rx_s.shape[0]:
-            cap = max(self._rx_s.shape[0] * 3 // 2, end)
-            self._rx_w = np.resize(self._rx_w, (cap, 2))
-            self._rx_s = np.resize(self._rx_s, cap)
-            self._rx_next = np.resize(self._rx_next, cap)
+        self._grow(end)
         self._rx_w[start:end] = position
         self._rx_s[start:end] = measured
         self._rx_next[start:end] = -1
@@ -177,6 +269,7 @@ class World:
         self._rx_tail[hearers] = rx
         self._rx_per_sensor[hearers] += 1
         self._rx_count = end
+        self._counters[0] = end
 
     def _gather(self, sensors: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Ragged (offsets, waypoints, slant) of the beacons each of ``sensors`` holds,
@@ -191,17 +284,24 @@ class World:
         """(N,) number of beacons each sensor has received."""
         return self._rx_per_sensor.copy()
 
-    def _localize_ready(self, hearers: np.ndarray) -> np.ndarray:
+    def _ready(self, hearers: np.ndarray) -> np.ndarray:
+        """The ready test of the numpy path: those of ``hearers`` not localized that hold
+        enough distinct, non-collinear waypoints (the compiled path's is in its kernel)."""
         loc = self._scenario.localization
         counts = self._rx_per_sensor[hearers]
         ready = hearers[~self.localized[hearers] & (counts >= loc.min_beacons)]
         if ready.size == 0:
             return ready
         offsets, w, _ = self._gather(ready)
-        newly = ready[can_localize_ragged(offsets, w, loc.min_beacons, loc.collinearity_tol_m)]
-        self.localized[newly] = True
-        self.localized_count += int(newly.size)
-        return newly
+        return ready[can_localize_ragged(offsets, w, loc.min_beacons, loc.collinearity_tol_m)]
+
+    def _localize_ready(self, ready: np.ndarray) -> np.ndarray:
+        """Localize ``ready``, the hearers of a beacon that passed the ready test (of
+        either path), and return those localized: the one place where a further
+        acceptance test of a ready sensor belongs."""
+        self.localized[ready] = True
+        self.localized_count += int(ready.size)
+        return ready
 
     def estimates(self, sensors: np.ndarray) -> np.ndarray:
         """Current own estimates (m) of ``sensors`` (NaN where not localized), each solved
