@@ -169,8 +169,9 @@ class World:
         kind = "probe" if probe else (
             "base" if range_m <= self._base_range_m * (1 + 1e-9) else "ramp")
         self.received_by_range[kind] += int(hearers.shape[0])
-        newly = self._localize_ready(ready)
-        self._stale[newly] = True  # (the hearers localized before are marked stale too)
+        newly = self._localize_ready(ready) if ready.size else ready
+        if newly.size:
+            self._stale[newly] = True  # (the hearers localized before are marked too)
         return BeaconHeard((float(position[0]), float(position[1])), hearers, distances,
                            newly)
 
