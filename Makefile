@@ -9,7 +9,7 @@ RUN_STAMP := $(VENV)/.installed-run
 DEV_STAMP := $(VENV)/.installed-dev
 STAMP := $(DEV_STAMP)
 
-.PHONY: run test test-slow lint bench golden mutate clean warmup
+.PHONY: run test test-slow lint bench golden mutate clean warmup docs-results
 
 $(RUN_STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -51,6 +51,12 @@ MUTATE_SEED ?= 8
 MUTATE_ARGS ?=
 mutate: $(STAMP)
 	$(PY) tools/mutate.py --sample $(MUTATE_SAMPLE) --seed $(MUTATE_SEED) --max-children 1 $(MUTATE_ARGS)
+
+# The results tables of the docs from their shipped studies (docs/studies.md): resumable
+# (stores under .docs-results/); after a code change that moves results, add RESTART=1.
+DOCS_WORKERS ?= 2
+docs-results: $(STAMP)
+	nice -n 10 $(VENV)/bin/sedmag reproduce --docs --workers $(DOCS_WORKERS) $(if $(RESTART),--restart,)
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_planning.py

@@ -72,13 +72,23 @@ def _refuse_overwritten_inputs(study: Study, study_name: str, out: Path) -> None
 @click.option("--format", "formats", multiple=True, type=click.Choice(["pdf", "svg"]),
               help="Also write every figure in this format (repeatable).")
 @click.option("--report-only", is_flag=True, help="Redraw the report from the store, "
-              "running no missions (also while a run is appending to it).")
+              "running no missions (also while a run is appending to it); with --docs, "
+              "render the docs tables from the committed rows.")
+@click.option("--docs", "docs", is_flag=True, help="Run the docs studies (their stores "
+              "under --out, default ./.docs-results), export their rows to "
+              "DOCS-DIR/results-data/ and rewrite every marked results table of the docs.")
+@click.option("--docs-dir", type=click.Path(file_okay=False), default="docs",
+              show_default=True, help="With --docs: the docs directory.")
+@click.option("--check", is_flag=True, help="With --docs: render from the committed rows, "
+              "list the tables whose text differs and exit 1 if any does; writes nothing.")
 @execution_options("quiet")
 def reproduce(study_name: str | None, list_: bool, out_dir: str | None, workers: int,
               scheduler: str | None, restart: bool, formats: tuple[str, ...],
-              report_only: bool, quiet: bool) -> None:
+              report_only: bool, docs: bool, docs_dir: str, check: bool,
+              quiet: bool) -> None:
     """Run a study (a shipped name or a .toml file) into a resumable store under
-    --out and write --out/report.md; rerun the same command to resume."""
+    --out and write --out/report.md; rerun the same command to resume. With --docs,
+    regenerate the results tables of the docs instead (docs/studies.md)."""
     from sedmag.study.executors import Interrupted
     from sedmag.study.files import load_study, study_names
     from sedmag.study.journal import row_identity
@@ -89,6 +99,16 @@ def reproduce(study_name: str | None, list_: bool, out_dir: str | None, workers:
     if list_:
         for name in study_names():
             click.echo(f"{name}\t{load_study(name).title}")
+        return
+    if docs or check:
+        if study_name is not None or not docs:
+            raise click.UsageError("--docs runs the docs studies; give no STUDY" if docs
+                                   else "--check needs --docs")
+        from sedmag.cli.docs_results import reproduce_docs
+
+        reproduce_docs(Path(out_dir or ".docs-results"), Path(docs_dir), workers=workers,
+                       scheduler=scheduler, restart=restart, render_only=report_only or check,
+                       check=check, quiet=quiet)
         return
     if study_name is None:
         raise click.UsageError("give a STUDY (see sedmag reproduce --list)")
