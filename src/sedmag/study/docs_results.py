@@ -29,7 +29,7 @@ from typing import Any
 from sedmag.core.errors import SedmagError
 
 __all__ = ["DATA_COLUMNS", "DATA_DIR", "DOCS_PAGES", "DOCS_STUDIES", "DocsError", "MARKER",
-           "data_csv", "read_data", "render_page", "rendered_pages", "stale_tables"]
+           "data_csv", "data_row", "read_data", "render_page", "rendered_pages", "stale_tables"]
 
 #: The studies the docs tables come from, in the order they are run.
 DOCS_STUDIES = ("docs-one", "docs-six", "docs-balancing")
@@ -44,7 +44,7 @@ DATA_COLUMNS: tuple[tuple[str, type], ...] = (
     ("density_per_m2", float), ("drones", int), ("layout", str), ("unlocalized", int),
     ("rmse_m", float), ("max_error_m", float), ("crlb_rmse_m", float),
     ("beacons_per_sensor", float), ("beacon_points", int), ("path_length_m", float),
-    ("energy_j", float), ("latency_s", float))
+    ("energy_j", float), ("latency_s", float), ("drone_busy_mean_s", float))
 
 #: One generated block: the name, then everything up to the closing marker of that name.
 MARKER = re.compile(r"(<!-- results:(?P<name>[\w-]+) -->\n)(?P<body>.*?)"
@@ -64,6 +64,23 @@ def _cell(value: Any) -> str:
     return str(value)
 
 
+def data_row(row: Mapping[str, Any]) -> dict[str, Any]:
+    """A store row's values of :data:`DATA_COLUMNS`; ``drone_busy_mean_s`` is the mean
+    over drones of each drone's busy time, its latency less its ground-station waits
+    (``per_drone``), against which ``latency_s``, the slowest drone's, measures the
+    imbalance between drones."""
+    import json
+
+    out = {name: row.get(name) for name, _ in DATA_COLUMNS}
+    drones = json.loads(row["per_drone"]) if row.get("per_drone") else []
+    try:
+        busy = [float(d["latency_s"]) - float(d.get("wait_s") or 0.0) for d in drones]
+    except (KeyError, TypeError, ValueError):
+        busy = []
+    out["drone_busy_mean_s"] = sum(busy) / len(busy) if busy else None
+    return out
+
+
 def data_csv(rows: Sequence[Mapping[str, Any]]) -> str:
     """The rows as CSV text (the columns :data:`DATA_COLUMNS`; floats in their shortest
     round-trip form, so reading them back gives the same numbers)."""
@@ -71,7 +88,8 @@ def data_csv(rows: Sequence[Mapping[str, Any]]) -> str:
     w = csv.writer(out, lineterminator="\n")
     w.writerow([name for name, _ in DATA_COLUMNS])
     for r in rows:
-        w.writerow([_cell(r.get(name)) for name, _ in DATA_COLUMNS])
+        d = data_row(r)
+        w.writerow([_cell(d[name]) for name, _ in DATA_COLUMNS])
     return out.getvalue()
 
 

@@ -243,7 +243,10 @@ def _span(rows: Rows, series: str, metric: str, scale: float = 1.0) -> str:
     vals = [point_interval(_select(rows, series=series, density_per_m2=d), metric).estimate
             * scale for d in _densities(rows)]
     vals = [v for v in vals if math.isfinite(v)]
-    return f"{_num(min(vals))}-{_num(max(vals))}" if vals else "n/a"
+    if not vals:
+        return "n/a"
+    lo, hi = _num(min(vals)), _num(max(vals))
+    return lo if lo == hi else f"{lo}-{hi}"
 
 
 def _wins(rows: Rows, a: str, b: str, metric: str) -> tuple[int, int]:
@@ -269,12 +272,14 @@ def _claim(text: str, paper: str, setting: str, rows: Rows, series: Sequence[str
 
 def _claims_table(data: Data) -> str:
     one, six = data["docs-one"], data["docs-six"]
-    speed = DroneConfig().speed_mps
+    cfg = DroneConfig()
+    speed = cfg.speed_mps
 
     def zc_one() -> str:
         disk = _span(one, "Zcurve (disk)", "failure_ratio", 100)
-        return (f"with disk reception the same curve leaves {disk} % unlocalized: under "
-                "shadowing a sensor beyond the disk may still hear (table in baselines.md)")
+        return (f"part of it is reception: under disk reception (the paper's model) the same "
+                f"curve leaves {disk} % (under shadowing a sensor beyond the disk may still "
+                "hear; table in baselines.md); the rest is not explained by our runs")
 
     def zc_six() -> str:
         disk = _span(six, "Zcurve (disk)", "failure_ratio", 100)
@@ -297,27 +302,64 @@ def _claims_table(data: Data) -> str:
                 f"density) while the reduced variant's grows with its targets "
                 f"({_span(six, 'SSEDMAG-reduced', 'energy_j')} J)")
 
-    def versus(rows: Rows, a: str, b: str) -> Callable[[], str]:
-        return lambda: (f"{a} flies {_span(rows, a, 'path_length_m')} m and sends "
-                        f"{_span(rows, a, 'beacon_points')} beacons, {b} "
-                        f"{_span(rows, b, 'path_length_m')} m and "
-                        f"{_span(rows, b, 'beacon_points')}; the latency is the slowest "
-                        "drone's, which carries the sweep of its cell's removed sensors")
+    def versus(rows: Rows, a: str, b: str, energy: bool = True) -> Callable[[], str]:
+        def rel(metric: str) -> str:
+            out = []
+            for d in _densities(rows):
+                x = point_interval(_select(rows, series=a, density_per_m2=d), metric)
+                y = point_interval(_select(rows, series=b, density_per_m2=d), metric)
+                out.append(f"{100 * (x.estimate / y.estimate - 1):+.0f} %")
+            return ", ".join(out)
+
+        sizes = ", ".join(str(_select(rows, density_per_m2=d)[0]["sensors"])
+                          for d in _densities(rows))
+        note = (f"; energy is {cfg.move_energy_j_per_m:g} J per metre plus "
+                f"{cfg.beacon_energy_j:g} J per beacon (eq. 13), so the path decides"
+                if energy else "")
+        return lambda: (f"against {b} on the same fields, {a}'s path is {rel('path_length_m')} "
+                        f"and its beacons {rel('beacon_points')} at {sizes} sensors{note}")
+
+    def imbalance() -> str:
+        def ratio(s: str) -> str:
+            v = [r["latency_s"] / r["drone_busy_mean_s"] for r in _select(six, series=s)]
+            return _iv(bootstrap_mean_interval(v, _rng()))
+
+        return (versus(six, "SSEDMAG-reduced", "SSEDMAG", energy=False)() + "; the latency is the "
+                "slowest drone's: " + ratio("SSEDMAG-reduced") + " times the mean drone's "
+                "busy time (latency less waits) for the reduced variant against "
+                + ratio("SSEDMAG") + " for SSEDMAG (per field, all densities)")
 
     def level() -> str:
         per = [point_interval(_select(six, series="SSEDMAG-reduced-balanced",
                                       density_per_m2=d), "path_length_m").estimate / 6 / speed
                for d in _densities(six)]
+        ratio = [r["latency_s"] / r["drone_busy_mean_s"]
+                 for r in _select(six, series="SSEDMAG-reduced-balanced")]
         return (f"flight alone takes an average drone {_num(min(per))}-{_num(max(per))} s "
-                f"(total path / 6 at {speed:g} m/s), already above the paper's bars")
+                f"(total path / 6 at our default {speed:g} m/s), and the slowest drone, "
+                "whose time is the latency, is busy "
+                f"{_iv(bootstrap_mean_interval(ratio, _rng()))} times as long as the mean "
+                "drone (balanced variant, per field)")
 
     def dreams() -> str:
         return (f"our DREAMS searches every sensor with WSA, as SEDMAG: "
                 f"{_span(one, 'DREAMS', 'beacons_per_sensor')} beacons per sensor against "
                 f"the reduced variant's {_span(one, 'SSEDMAG-reduced', 'beacons_per_sensor')}")
 
-    def gain() -> str:
-        return "see the per-layout table below: small fields leave little to move"
+    def gain(rows: Rows) -> Callable[[], str]:
+        def cause() -> str:
+            spread = []
+            for d in _densities(rows):
+                u = _seed_values(_select(rows, series="SSEDMAG-reduced", density_per_m2=d),
+                                 "latency_s")
+                b = _seed_values(_select(rows, series="SSEDMAG-reduced-balanced",
+                                         density_per_m2=d), "latency_s")
+                g = [100 * (1 - b[s] / u[s]) for s in u if s in b]
+                spread.append(f"{min(g):+.0f} to {max(g):+.0f} %")
+            return ("not found; the per-field gains spread widely (" + ", ".join(spread)
+                    + " per density), so balancing gains little on some fields and much "
+                    "on others (per-layout table below)")
+        return cause
 
     tol0 = {"value": 0, "tolerance": 0.0005}
     red_energy = _wins(six, "SSEDMAG-reduced", "SSEDMAG", "energy_j")
@@ -348,6 +390,11 @@ def _claims_table(data: Data) -> str:
                ("SSEDMAG-reduced",), "energy_j", {"kind": "below", "than": "SSEDMAG"},
                versus(six, "SSEDMAG-reduced", "SSEDMAG"),
                "lower on {} of {} paired fields".format(*red_energy)),
+        _claim("The same with one drone", "lowest", "1 drone", one, ("SSEDMAG-reduced",),
+               "energy_j", {"kind": "below", "than": "SSEDMAG"},
+               versus(one, "SSEDMAG-reduced", "SSEDMAG"),
+               "lower on {} of {} paired fields".format(
+                   *_wins(one, "SSEDMAG-reduced", "SSEDMAG", "energy_j"))),
         _claim("Reduced below Zcurve in energy (Fig. 8: lowest of all)", "lowest",
                "6 drones", six, ("SSEDMAG-reduced",), "energy_j",
                {"kind": "below", "than": "Zcurve"}, zc_energy,
@@ -356,7 +403,7 @@ def _claims_table(data: Data) -> str:
                + " /m^2"),
         _claim("Reduced below SSEDMAG in latency (Sec. IV-B-2)", "lower", "6 drones", six,
                ("SSEDMAG-reduced",), "latency_s", {"kind": "below", "than": "SSEDMAG"},
-               versus(six, "SSEDMAG-reduced", "SSEDMAG"),
+               imbalance,
                f"lower on {red_lat[0]} of {red_lat[1]} paired fields"),
         _claim("Latency level with six drones (Fig. 12)", f"< {_FIG12_LEVEL_S:g} s (axis)",
                "6 drones", six, ("SSEDMAG-reduced", "SSEDMAG-reduced-balanced"),
@@ -368,14 +415,15 @@ def _claims_table(data: Data) -> str:
         _claim("Balancing lowers latency (Fig. 12), grown fields", "7.2-21.7 %", "6 drones",
                six, ("SSEDMAG-reduced-balanced",), "latency_s",
                {"kind": "relative_below", "than": "SSEDMAG-reduced", "low": _FIG12[0],
-                "high": _FIG12[1], "tolerance": _FIG12[2]}, gain),
+                "high": _FIG12[1], "tolerance": _FIG12[2]}, gain(six)),
     ]
     for layout in ("clustered", "hotspot"):
-        rows.append(_claim(f"The same, {layout} fields", "7.2-21.7 %", "6 drones",
-                           _layout_rows(data, layout), ("SSEDMAG-reduced-balanced",),
-                           "latency_s", {"kind": "relative_below", "than": "SSEDMAG-reduced",
-                                         "low": _FIG12[0], "high": _FIG12[1],
-                                         "tolerance": _FIG12[2]}, gain))
+        lay = _layout_rows(data, layout)
+        rows.append(_claim(f"The same, {layout} fields", "7.2-21.7 %", "6 drones", lay,
+                           ("SSEDMAG-reduced-balanced",), "latency_s",
+                           {"kind": "relative_below", "than": "SSEDMAG-reduced",
+                            "low": _FIG12[0], "high": _FIG12[1], "tolerance": _FIG12[2]},
+                           gain(lay)))
     return ("From `sedmag reproduce --docs` (studies docs-one, docs-six, docs-balancing; "
             f"rows in `docs/results-data/`), held-out seeds {_seeds(six)}, 30 fields per "
             "point, sigma sqrt(3) dB. Verdicts from the intervals (sedmag.study.claims): "
