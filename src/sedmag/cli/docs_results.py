@@ -38,7 +38,9 @@ def reproduce_docs(out: Path, docs_dir: Path, *, workers: int, scheduler: str | 
         from sedmag.study.executors import Interrupted
         from sedmag.study.files import load_study
         from sedmag.study.runner import run_study
+        from sedmag.study.store import provenance
 
+        now = str(provenance()["git_commit"])
         exports = []
         start = time.perf_counter()
         for i, name in enumerate(DOCS_STUDIES):
@@ -59,6 +61,11 @@ def reproduce_docs(out: Path, docs_dir: Path, *, workers: int, scheduler: str | 
             if not quiet:
                 click.echo(f"[{i + 1}/{len(DOCS_STUDIES)}] {name}: ran {summary.ran} "
                            f"missions in {summary.seconds:.1f} s", err=True)
+            commits = sorted({str(r.get("git_commit")) for r in summary.rows} - {now})
+            if commits and not restart:
+                click.echo(f"sedmag: note: {name}: rows in {store} were computed at "
+                           f"{', '.join(c[:12] for c in commits)}, not at {now[:12]}; if the "
+                           f"code changed results since, rerun with --restart", err=True)
             exports.append((data_dir / f"{name}.csv", data_csv(summary.rows)))
         data_dir.mkdir(parents=True, exist_ok=True)
         commit_files(exports)
