@@ -55,8 +55,8 @@ def test_the_committed_rows_are_the_studies_missions_with_30_fields_per_point(da
         assert len(study.seeds) >= 30
         points = {}
         for r in data[name]:
-            points.setdefault((r["series"], r["density_per_m2"], r["layout"]), set()).add(
-                r["seed"])
+            key = (r["series"], r["density_per_m2"], r["layout"], r["drones"])
+            points.setdefault(key, set()).add(r["seed"])
         assert min(len(s) for s in points.values()) >= 30
 
 

@@ -32,7 +32,7 @@ __all__ = ["DATA_COLUMNS", "DATA_DIR", "DOCS_PAGES", "DOCS_STUDIES", "DocsError"
            "data_csv", "data_row", "read_data", "render_page", "rendered_pages", "stale_tables"]
 
 #: The studies the docs tables come from, in the order they are run.
-DOCS_STUDIES = ("docs-one", "docs-six", "docs-balancing")
+DOCS_STUDIES = ("docs-one", "docs-six", "docs-balancing", "docs-multi")
 #: The pages that hold generated tables (relative to the docs directory).
 DOCS_PAGES = ("results.md", "multidrone.md", "baselines.md")
 #: Where the rows are committed, relative to the docs directory.

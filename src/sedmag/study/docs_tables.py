@@ -92,8 +92,8 @@ def _seeds(rows: Rows) -> str:
 
 
 def _source(study: str, rows: Rows) -> str:
-    n = max((len(g) for g in _by(rows, ("series", "density_per_m2", "layout")).values()),
-            default=0)
+    n = min((len(g) for g in _by(rows, ("series", "density_per_m2", "layout",
+                                         "drones")).values()), default=0)
     return _SOURCE.format(study=study, seeds=_seeds(rows), n=n)
 
 
@@ -129,38 +129,70 @@ def _rng() -> np.random.Generator:
     return np.random.default_rng(BOOTSTRAP_SEED)
 
 
+def _ratio_row(label: str, key: str, many: Rows, one: Rows) -> list[str] | None:
+    """One row of a scaling table: ``many`` (M drones) paired with ``one`` (one drone) by
+    density and seed."""
+    pb = {(r["seed"], r["density_per_m2"]): r for r in one}
+    pairs = [(r, pb[(r["seed"], r["density_per_m2"])]) for r in many
+             if (r["seed"], r["density_per_m2"]) in pb]
+    if not pairs:
+        return None
+    path = [x["path_length_m"] / y["path_length_m"] for x, y in pairs]
+    lat = [x["drones"] * x["latency_s"] / y["latency_s"] for x, y in pairs]
+    loc = sum(x["sensors"] - x["unlocalized"] for x, _ in pairs) / \
+        sum(x["sensors"] for x, _ in pairs)
+    return [label, key, str(len(pairs)), _iv(bootstrap_mean_interval(path, _rng())),
+            _iv(bootstrap_mean_interval(lat, _rng())), f"{max(lat):.2f}", f"{loc:.4f}"]
+
+
+def _base(series: str) -> str:
+    """The one-drone series a series is paired with (balancing needs two drones)."""
+    return "SSEDMAG-reduced" if series == "SSEDMAG-reduced-balanced" else series
+
+
+_PAIRING = ("the same field flown by one drone (docs-one; for the balanced variant, by "
+            "SSEDMAG-reduced, which has nothing to balance with one drone). Per field: "
+            "path M / path 1 and latency M / (latency 1 / M); mean of the per-field ratios "
+            "with its 95 % percentile bootstrap interval")
+_RATIO_HEAD = ("path M / path 1", "latency M / (latency 1 / M)", "largest latency ratio")
+
+
 def _ratio_table(data: Data) -> str:
     one, six = data["docs-one"], data["docs-six"]
     body = []
     for s in _DYNAMIC:
-        base = "SSEDMAG-reduced" if s == "SSEDMAG-reduced-balanced" else s
         for d in [*_densities(six), None]:
             a = _select(six, series=s) if d is None else _select(six, series=s,
                                                                  density_per_m2=d)
-            b = _select(one, series=base) if d is None else _select(one, series=base,
-                                                                    density_per_m2=d)
-            pb = {(r["seed"], r["density_per_m2"]): r for r in b}
-            pairs = [(r, pb[(r["seed"], r["density_per_m2"])]) for r in a
-                     if (r["seed"], r["density_per_m2"]) in pb]
-            if not pairs:
-                continue
-            m = pairs[0][0]["drones"]
-            path = [x["path_length_m"] / y["path_length_m"] for x, y in pairs]
-            lat = [m * x["latency_s"] / y["latency_s"] for x, y in pairs]
-            loc = sum(x["sensors"] - x["unlocalized"] for x, _ in pairs) / \
-                sum(x["sensors"] for x, _ in pairs)
-            body.append([s, "all" if d is None else str(pairs[0][0]["sensors"]),
-                         str(len(pairs)), _iv(bootstrap_mean_interval(path, _rng())),
-                         _iv(bootstrap_mean_interval(lat, _rng())),
-                         f"{max(lat):.2f}", f"{loc:.4f}"])
-    return (_source("docs-six", six) + "Each six-drone field (docs-six) is paired with "
-            "the same field flown by one drone (docs-one; for the balanced variant, by "
-            "SSEDMAG-reduced, which has nothing to balance with one drone). Per field: "
-            "path 6 / path 1 and latency 6 / (latency 1 / 6); mean of the per-field ratios "
-            "with its 95 % percentile bootstrap interval; `all` pools the densities.\n\n"
-            + _md(["planner", "sensors", "fields", "path 6 / path 1",
-                   "latency 6 / (latency 1 / 6)", "largest latency ratio",
-                   "localized (6 drones)"], body))
+            b = _select(one, series=_base(s)) if d is None else _select(
+                one, series=_base(s), density_per_m2=d)
+            key = "all" if d is None else str(a[0]["sensors"]) if a else ""
+            row = _ratio_row(s, key, a, b)
+            if row is not None:
+                body.append(row)
+    return (_source("docs-six", six) + "Each six-drone field (docs-six, M = 6) is paired "
+            "with " + _PAIRING + "; `all` pools the densities.\n\n"
+            + _md(["planner", "sensors", "fields", *_RATIO_HEAD, "localized (6 drones)"],
+                  body))
+
+
+def _scaling_table(data: Data) -> str:
+    one, six, multi = data["docs-one"], data["docs-six"], data["docs-multi"]
+    d = _densities(multi)[0]
+    body = []
+    for s in _DYNAMIC:
+        b = _select(one, series=_base(s), density_per_m2=d)
+        for m in sorted({int(r["drones"]) for r in multi} | {6}):
+            rows = six if m == 6 else multi
+            row = _ratio_row(s, str(m), _select(rows, series=s, density_per_m2=d,
+                                                drones=m), b)
+            if row is not None:
+                body.append(row)
+    sensors = _select(multi, density_per_m2=d)[0]["sensors"]
+    return (_source("docs-multi", multi) + f"{sensors} sensors; M = 2, 4 and 9 from "
+            "docs-multi, M = 6 from docs-six; each field is paired with " + _PAIRING
+            + ".\n\n" + _md(["planner", "M", "fields", *_RATIO_HEAD, "localized (M drones)"],
+                             body))
 
 
 def _gain(unbal: Rows, bal: Rows) -> tuple[Interval, int, int]:
@@ -442,6 +474,7 @@ def docs_tables(data: Data) -> dict[str, Callable[[], str]]:
         "one-drone": lambda: _metrics_table("docs-one", data["docs-one"]),
         "six-drones": lambda: _metrics_table("docs-six", data["docs-six"]),
         "six-over-one": lambda: _ratio_table(data),
+        "drones-scaling": lambda: _scaling_table(data),
         "fig12-layouts": lambda: _fig12_table(data),
         "zcurve-failure": lambda: _zcurve_table(data),
     }
