@@ -143,3 +143,13 @@ def test_a_seeded_sample_of_the_docs_missions_reproduces_the_committed_rows(data
                     assert math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12), (name, col)
                 else:
                     assert a == b, (name, task.series, task.seed, col)
+
+
+def test_docs_takes_no_study_and_check_needs_docs(tmp_path):
+    runner = CliRunner()
+    res = runner.invoke(reproduce, ["quick", "--docs"])
+    assert res.exit_code == 2 and "give no STUDY" in res.output
+    res = runner.invoke(reproduce, ["--check"])
+    assert res.exit_code == 2 and "--check needs --docs" in res.output
+    res = runner.invoke(reproduce, ["--docs", "--check", "--docs-dir", str(tmp_path / "no")])
+    assert res.exit_code == 2 and "not a directory" in res.output
