@@ -40,3 +40,28 @@ def test_every_name_of_the_package_still_loads():
         assert "no_such_name" in str(exc)
     else:
         raise AssertionError("an unknown name must raise AttributeError")
+
+
+def test_the_forkserver_preload_loads_the_mission_stack_and_its_kernels():
+    """What a forkserver imports once for every worker it forks (Linux, macOS)."""
+    out = _fresh("import logging, sys; logging.basicConfig(); import sedmag.study.preload; "
+                 "from sedmag.world.truth_kernels import beacon_kernel; "
+                 "print('sedmag.world.mission' in sys.modules, "
+                 "'sedmag.planners.sedmag' in sys.modules, bool(beacon_kernel.signatures))")
+    assert out.split() == ["True", "True", "True"]
+
+
+def test_local_workers_are_forked_from_a_preloading_server_where_there_is_one():
+    import multiprocessing
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    from sedmag.study import executors
+
+    ctx = executors._context()
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        assert ctx.get_start_method() == "spawn"
+        return
+    assert ctx.get_start_method() == "forkserver"
+    with ProcessPoolExecutor(1, mp_context=ctx) as pool:
+        assert pool.submit(os.getppid).result(timeout=120) != os.getpid()  # the server's

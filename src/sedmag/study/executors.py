@@ -9,6 +9,11 @@ depend on the executor: each mission is a pure function of its task.
 Local workers ignore SIGINT (the terminal sends Ctrl-C to the whole process group; the
 parent decides what to do), and each runs a watchdog thread that ends it as soon as its
 parent is gone, so a SIGKILLed run leaves no orphans.
+
+Where the platform has it (Linux, macOS), local workers are forked from a ``forkserver``
+that first imports :mod:`sedmag.study.preload` (the mission stack, with the world's
+compiled kernels loaded): the import is paid once per run instead of once per worker
+(issue 22 item 4; ``benchmarks/sweep_overhead.py``). Elsewhere they are spawned.
 """
 
 from __future__ import annotations
@@ -145,16 +150,29 @@ class InProcessExecutor:
         pass
 
 
-def _watch_parent(parent: int) -> None:
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # EPERM: it exists
+        return True
+    return True
+
+
+def _watch_parent(parent: int, started_by: int) -> None:
+    """End this worker once the run (``parent``) is gone: it was started by the run
+    itself (spawned) or by the run's forkserver (which ends with the run); either way
+    its parent process changes, or the run's process no longer exists."""
     while True:
-        if os.getppid() != parent:
+        if os.getppid() != started_by or not _alive(parent):
             os._exit(1)
         time.sleep(0.5)
 
 
 def _worker_init(parent: int, log_queue: Any = None, log_level: int = logging.WARNING) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
+    threading.Thread(target=_watch_parent, args=(parent, os.getppid()), daemon=True).start()
     if log_queue is not None:  # the parent shows the library's info: send records there
         logger = logging.getLogger("sedmag")
         logger.addHandler(logging.handlers.QueueHandler(log_queue))
@@ -166,6 +184,22 @@ class _Relay(logging.Handler):
 
     def emit(self, record: logging.LogRecord) -> None:
         logging.getLogger(record.name).handle(record)
+
+
+#: The module a forkserver imports before it forks the workers.
+PRELOAD_MODULE = "sedmag.study.preload"
+
+
+def _context() -> Any:
+    """The multiprocessing context of local workers: a forkserver that preloads
+    :data:`PRELOAD_MODULE` where the platform has one, else spawn."""
+    import multiprocessing
+
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        ctx = multiprocessing.get_context("forkserver")
+        ctx.set_forkserver_preload([PRELOAD_MODULE])
+        return ctx
+    return multiprocessing.get_context("spawn")
 
 
 class LocalProcessExecutor:
@@ -183,9 +217,7 @@ class LocalProcessExecutor:
 
     def outcomes(self, tasks: Sequence[MissionTask],
                  should_stop: Callable[[], bool]) -> Iterator[Outcome]:
-        import multiprocessing
-
-        ctx = multiprocessing.get_context("spawn")
+        ctx = _context()
         library = logging.getLogger("sedmag")
         log_queue = None
         if library.isEnabledFor(logging.INFO):  # -v: the workers' records are shown too
