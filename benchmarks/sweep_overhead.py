@@ -3,7 +3,7 @@
 Run as::
 
     .venv/bin/python benchmarks/sweep_overhead.py --out benchmarks/results/sweep_overhead.json
-    .venv/bin/python benchmarks/sweep_overhead.py --old-src /tmp/sedmag-main/src   # + main
+    .venv/bin/python benchmarks/sweep_overhead.py --old-src /tmp/sedmag-main/src  # + main
 
 One sweep (``--planner``, ``--sensors``, ``--seeds`` missions; 40 by default) three ways:
 
@@ -141,11 +141,12 @@ def main() -> None:
     ap.add_argument("--planner", default="sedmag")
     ap.add_argument("--sensors", type=int, default=240)
     ap.add_argument("--seeds", type=int, default=40)
-    ap.add_argument("--old-src", default=None, help="also measure this source tree (main)")
+    ap.add_argument("--old-src", nargs="*", default=[],
+                    help="also measure these source trees (main, ...), named by their path")
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
     _subreaper()
-    trees = {"this": None, **({"old": args.old_src} if args.old_src else {})}
+    trees = {"this": None, **{src: src for src in args.old_src}}
     rows = {}
     for name, src in trees.items():
         rows[name] = row = measure(src, args.planner, args.sensors, args.seeds)

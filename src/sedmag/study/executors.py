@@ -189,6 +189,9 @@ class _Relay(logging.Handler):
 #: The module a forkserver imports before it forks the workers.
 PRELOAD_MODULE = "sedmag.study.preload"
 
+#: The environment variable that names the sweep's planners to that module.
+PRELOAD_PLANNERS_ENV = "SEDMAG_PRELOAD_PLANNERS"
+
 
 def _context() -> Any:
     """The multiprocessing context of local workers: a forkserver that preloads
@@ -217,6 +220,9 @@ class LocalProcessExecutor:
 
     def outcomes(self, tasks: Sequence[MissionTask],
                  should_stop: Callable[[], bool]) -> Iterator[Outcome]:
+        # the forkserver (started with the first worker) loads these planners' kernels
+        os.environ[PRELOAD_PLANNERS_ENV] = ",".join(sorted({t.planner for t in tasks
+                                                   if t.factory is None}))
         ctx = _context()
         library = logging.getLogger("sedmag")
         log_queue = None
