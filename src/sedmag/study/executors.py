@@ -200,7 +200,8 @@ def _context() -> Any:
 
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
-        ctx.set_forkserver_preload([PRELOAD_MODULE])
+        # "__main__" as spawn does: a script's own module is imported in the workers too
+        ctx.set_forkserver_preload(["__main__", PRELOAD_MODULE])
         return ctx
     return multiprocessing.get_context("spawn")
 
