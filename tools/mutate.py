@@ -43,6 +43,23 @@ CORE: dict[str, tuple[str, ...]] = {
     "visits": ("src/sedmag/planners/visits.py",),
     "ordering": tuple(f"src/sedmag/planning/ordering/{m}.py" for m in (
         "common", "exact", "lkh", "oracle", "scalable", "tour", "visiting")),
+    # issue 25: the areas where a reviewer's injected bugs survived, and their neighbours
+    "sectors": ("src/sedmag/planners/sectors.py",),
+    "balancing": ("src/sedmag/planners/balancing.py",),
+    "energy": ("src/sedmag/physics/energy.py",),
+    "validation": ("src/sedmag/core/validation.py", "src/sedmag/core/config.py"),
+    "faults": ("src/sedmag/world/faults.py",),
+    "study-aggregate": ("src/sedmag/study/aggregate.py",),
+    "study-claims": ("src/sedmag/study/claims.py",),
+    "study-figures": ("src/sedmag/study/figures.py",),
+    "io": tuple(f"src/sedmag/io/{m}.py" for m in ("commit", "flight", "geo", "mission_files")),
+}
+
+#: Named sets of modules for ``--modules``: the seven of issue 8 and the nine of issue 25.
+GROUPS: dict[str, tuple[str, ...]] = {
+    "core": ("world", "localization", "radio", "graph", "wsa", "visits", "ordering"),
+    "issue25": ("sectors", "balancing", "energy", "validation", "faults", "study-aggregate",
+                "study-claims", "study-figures", "io"),
 }
 
 
@@ -104,13 +121,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=8, help="seed of the sample")
     parser.add_argument("--max-children", type=int, default=1, help="mutmut workers")
     parser.add_argument("--modules", nargs="*", default=list(CORE),
-                        help="core module names (see CORE) or source files")
+                        help="module names (see CORE), group names (see GROUPS: core, "
+                             "issue25) or source files")
     parser.add_argument("--json", default="mutants/sample-results.json", help="output")
     parser.add_argument("--report-only", action="store_true", help="do not run mutmut")
     parser.add_argument("--rerun", action="store_true", help="rerun mutants with a result")
     parser.add_argument("--rerun-survivors", action="store_true",
                         help="rerun the mutants not killed yet (after adding tests)")
     args = parser.parse_args(argv)
+    args.modules = [m for name in args.modules for m in GROUPS.get(name, (name,))]
 
     population = {m: [n for f in _files(m) for n in mutant_names(f)] for m in args.modules}
     drawn = {path: sample(names, args.sample, args.seed) for path, names in population.items()}
