@@ -44,7 +44,7 @@ test-slow: $(STAMP)
 golden: $(STAMP)  # regenerate the golden metrics; explain the change in the commit
 	SEDMAG_REGEN_GOLDEN=1 $(PY) -m pytest -q tests/test_golden.py
 
-# Mutation testing of the core modules (docs/mutation.md): a seeded sample of MUTATE_SAMPLE
+# Mutation testing (docs/mutation.md) of the core and issue-25 modules: a seeded sample of MUTATE_SAMPLE
 # mutants per module (0: all), one worker; slow, so not part of `make test` or CI.
 MUTATE_SAMPLE ?= 40
 MUTATE_SEED ?= 8
