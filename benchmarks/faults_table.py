@@ -9,6 +9,14 @@ missions on the same seeds as the reference rows. Every mission is a
 :class:`~sedmag.study.tasks.MissionTask` (the study runner's unit), so a row is a pure
 function of its task: the table is the same on any number of workers.
 
+``--grid consistency`` is issue 25's fault grid instead (240 sensors; beacon loss 0.5 and
+0.8, dead sensors 0.2 and 0.5, loss 0.5 + dead 0.2 + a 150 J battery; single drone),
+with ``--unchecked`` the same missions without the sensors' consistency test of their
+fixes (:mod:`sedmag.physics.consistency`), as before it: the table of docs/faults.md's
+"No silently wrong sensor". Every table has the largest location error of a localized
+sensor over the runs, the runs with a localized sensor more than half the radio range
+off, and the mean number of fixes the sensors rejected.
+
 Single-drone rows leave out SSEDMAG-reduced-balanced: with one drone it is
 SSEDMAG-reduced (the same missions). The drone-failure rows fly 6 drones (the paper's
 multi-drone scenario), where Zcurve and the balanced variant are the paper's planners.
@@ -23,7 +31,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from sedmag.study.tasks import MissionTask, run_task
+from sedmag.study.tasks import MissionTask
 
 SINGLE = ("sedmag", "ssedmag", "ssedmag-reduced", "dreams", "zcurve")
 MULTI = ("sedmag", "ssedmag", "ssedmag-reduced", "ssedmag-reduced-balanced", "dreams",
@@ -44,11 +52,22 @@ LEVELS: tuple[tuple[str, str, dict[str, Any], int, tuple[str, ...]], ...] = (
     ("drone failure (6 drones)", "0@60", {"drone_failure": "0@60"}, 6, MULTI),
 )
 
+#: issue 25's fault grid (docs/faults.md, "No silently wrong sensor")
+CONSISTENCY: tuple[tuple[str, str, dict[str, Any], int, tuple[str, ...]], ...] = (
+    ("beacon loss", "P = 0.5", {"beacon_loss": 0.5}, 1, SINGLE),
+    ("beacon loss", "P = 0.8", {"beacon_loss": 0.8}, 1, SINGLE),
+    ("dead sensors", "F = 0.2", {"dead_sensors": 0.2}, 1, SINGLE),
+    ("dead sensors", "F = 0.5", {"dead_sensors": 0.5}, 1, SINGLE),
+    ("loss + dead + battery", "P = 0.5, F = 0.2, E = 150 J",
+     {"beacon_loss": 0.5, "dead_sensors": 0.2, "battery_j": 150.0}, 1, SINGLE),
+)
+GRIDS = {"faults": LEVELS, "consistency": CONSISTENCY}
 
-def tasks(seeds: range) -> list[MissionTask]:
+
+def tasks(seeds: range, grid: str = "faults") -> list[MissionTask]:
     """Every mission of the table, in table order."""
     out = []
-    for fault, label, extra, drones, planners in LEVELS:
+    for fault, label, extra, drones, planners in GRIDS[grid]:
         for planner in planners:
             for seed in seeds:
                 out.append(MissionTask("faults", len(out), f"{fault}|{label}|{planner}",
@@ -57,9 +76,41 @@ def tasks(seeds: range) -> list[MissionTask]:
     return out
 
 
+def run(task: MissionTask) -> dict[str, Any]:
+    """One mission's row (:func:`~sedmag.study.tasks.run_task`) plus what the study row
+    leaves out: the fixes rejected and the localized sensors more than half the radio
+    range off."""
+    from sedmag.planners.registry import build, from_portable
+    from sedmag.study.tasks import build_scenario
+    from sedmag.world.mission import run_mission
+
+    planner = build(task.planner, from_portable(task.planner, task.factory), task.options)
+    result = run_mission(build_scenario(task.scenario), planner, seed=task.seed)
+    m = result.metrics()
+    half = result.scenario["sensor_range_m"] / 2
+    return {"series": task.series, "failure_ratio": m["failure_ratio"],
+            "unlocalized": m["faults"]["sensors_remaining"] if "faults" in m
+            else int(round(m["failure_ratio"] * m["sensors"])),
+            **{k: m[k] for k in ("rmse_m", "max_error_m", "energy_j", "latency_s",
+                                 "beacon_points", "fixes_rejected")},
+            "far_off": int((result.errors_m[result.localized] > half).sum())}
+
+
+def _unchecked() -> None:
+    """Worker initializer of ``--unchecked``: fixes count without the consistency test."""
+    from sedmag.world.truth import World
+
+    World.check_fixes = False
+
+
 def _mean(values: list[float | None]) -> float:
     finite = [v for v in values if v is not None and math.isfinite(v)]
     return sum(finite) / len(finite) if finite else math.nan
+
+
+def _max(values: list[float | None]) -> float:
+    finite = [v for v in values if v is not None and math.isfinite(v)]
+    return max(finite) if finite else math.nan
 
 
 def table(rows: list[dict[str, Any]]) -> str:
@@ -68,8 +119,9 @@ def table(rows: list[dict[str, Any]]) -> str:
     for r in rows:
         groups.setdefault(r["series"], []).append(r)
     lines = ["| fault | level | planner | runs | failure (%) | live sensors left | "
-             "RMSE (m) | energy (J) | latency (s) | beacons sent |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "RMSE (m) | max error (m) | runs off > r/2 | rejected fixes | energy (J) | "
+             "latency (s) | beacons sent |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for series, group in groups.items():
         fault, label, planner = series.split("|")
         left = _mean([r["unlocalized"] for r in group])
@@ -77,6 +129,9 @@ def table(rows: list[dict[str, Any]]) -> str:
             f"| {fault} | {label} | {planner} | {len(group)} | "
             f"{100 * _mean([r['failure_ratio'] for r in group]):.2f} | {left:.2f} | "
             f"{_mean([r['rmse_m'] for r in group]):.3f} | "
+            f"{_max([r['max_error_m'] for r in group]):.2f} | "
+            f"{sum(1 for r in group if r['far_off'])} | "
+            f"{_mean([r['fixes_rejected'] for r in group]):.1f} | "
             f"{_mean([r['energy_j'] for r in group]):.1f} | "
             f"{_mean([r['latency_s'] for r in group]):.1f} | "
             f"{_mean([r['beacon_points'] for r in group]):.0f} |")
@@ -89,10 +144,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--first-seed", type=int, default=1000)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=None)
+    parser.add_argument("--grid", choices=sorted(GRIDS), default="faults")
+    parser.add_argument("--unchecked", action="store_true",
+                        help="fixes count without the sensors' consistency test")
     args = parser.parse_args(argv)
-    todo = tasks(range(args.first_seed, args.first_seed + args.seeds))
-    with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        rows = list(pool.map(run_task, todo, chunksize=4))
+    todo = tasks(range(args.first_seed, args.first_seed + args.seeds), args.grid)
+    with ProcessPoolExecutor(max_workers=args.workers,
+                             initializer=_unchecked if args.unchecked else None) as pool:
+        rows = list(pool.map(run, todo, chunksize=4))
     text = table(rows)
     if args.out is not None:
         tmp = args.out.with_name(args.out.name + ".tmp")

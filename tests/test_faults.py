@@ -466,12 +466,13 @@ def test_several_failures_at_different_times_and_a_waiting_drone():
 
 
 def test_one_failure_given_as_a_list_is_the_single_failure_and_unchanged():
-    """Single-failure missions are unchanged: the numbers of today's main."""
+    """Single-failure missions are unchanged: the numbers of main (re-pinned when issue
+    25's consistency test of the sensors' fixes changed every mission's results)."""
     one = Scenario(sensors=120, drones=4, drone_failure=(1, 40.0))
     assert Scenario(sensors=120, drones=4, drone_failure=[(1, 40.0)]) == one
-    want = {"ssedmag": (1360.6072137640595, 384.1244005731675, 148),
-            "sedmag": (1816.669955234152, 510.484752620049, 241),
-            "ssedmag-reduced": (961.6749464451831, 246.701110182479, 101)}
+    want = {"ssedmag": (1663.5871757225354, 488.97870561241814, 178),
+            "sedmag": (1786.8372152610823, 428.6425101040684, 249),
+            "ssedmag-reduced": (1155.7371367059545, 315.7955145170428, 111)}
     for name, (length, latency, beacons) in want.items():
         m = run_mission(one, get_planner(name), seed=3).metrics()
         assert m["faults"]["drone_failure"] == [1, 40.0]

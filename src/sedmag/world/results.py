@@ -117,6 +117,9 @@ class MissionResult:
         autopilot pulled back to it (``clipped_moves``) and the moves whose straight
         segment still leaves it, possible only around a non-convex region
         (``segments_outside``); None without a fence.
+    fixes_rejected : fixes that failed the sensor's own consistency test
+        (:mod:`sedmag.physics.consistency`) and were not counted: each such sensor stayed
+        unlocalized and kept listening.
     faults : with any fault on (:mod:`sedmag.world.faults`), what the faults did and what was
         left (the metrics' ``faults`` object, docs/faults.md); None without faults. With
         dead sensors, ``localized_ratio``, ``failure_ratio`` and ``beacons_per_sensor``
@@ -160,6 +163,7 @@ class MissionResult:
     starts: tuple[tuple[float, float], ...] = field(default=(), repr=False)
     live: np.ndarray | None = field(default=None, repr=False)
     fence: dict[str, Any] | None = None
+    fixes_rejected: int = 0
 
     @functools.cached_property
     def path_bound(self) -> PathBound | None:
@@ -184,6 +188,7 @@ class MissionResult:
         for name in ("localized_ratio", "failure_ratio", "rmse_m", "mean_error_m",
                      "max_error_m", "crlb_rmse_m", "beacons_per_sensor"):
             out[name] = _clean(getattr(self, name))
+        out["fixes_rejected"] = int(self.fixes_rejected)
         out["beacons_per_sensor_by_range"] = {
             k: _clean(v) for k, v in self.beacons_per_sensor_by_range.items()}
         out["beacon_points"] = int(self.beacon_points)

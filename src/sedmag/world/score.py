@@ -73,7 +73,7 @@ def mission_result(scenario: Scenario, planner: Planner, seed: int, world: World
         links=world.true_links, region=vertices(deployment.region), trace=tuple(trace),
         sectors=tuple(b.sector for b in briefs), crlb_m=bound, faults=fault_facts,
         path_oracle_m=oracle_m, bound_region=deployment.region, starts=starts,
-        live=live.copy(),
+        live=live.copy(), fixes_rejected=world.fixes_rejected,
         fence=None if scenario.fence_margin_m is None else {
             "margin_m": scenario.fence_margin_m,
             "clipped_moves": sum(d.fence_clips for d in drones),

@@ -16,6 +16,16 @@ from sedmag.core.config import Scenario
 from sedmag.core.errors import ProtocolViolation
 from sedmag.field.deployment import Deployment, unit_disk_graph
 from sedmag.physics.bounds import crlb_scale
+from sedmag.physics.consistency import (
+    AMBIGUITY_SIGMAS,
+    LINK_SIGMAS,
+    MAX_SIGMA_FRACTION,
+    beacon_variances,
+    chi2_threshold,
+    fix_statistics,
+    link_excess,
+    mirror_fit,
+)
 from sedmag.physics.grid import BallGrid
 from sedmag.physics.localization import can_localize_ragged, ragged_offsets, trilaterate_ragged
 from sedmag.physics.radio import (
@@ -52,6 +62,10 @@ class World:
     faults : dead sensors and beacon loss (:mod:`sedmag.world.faults`); None: none.
     """
 
+    #: Whether a fix must pass the sensor's consistency test to count (False: every fix
+    #: of enough non-collinear beacons counts, as before issue 25; for comparisons).
+    check_fixes: bool = True
+
     def __init__(self, deployment: Deployment, scenario: Scenario,
                  rng: np.random.Generator, faults: FaultState | None = None) -> None:
         self._truth = deployment.positions
@@ -83,6 +97,9 @@ class World:
         self._stale = np.zeros(n, dtype=bool)
         self._base_range_m = float(ground_to_slant(scenario.radio.sensor_range_m, self._h))
         self.received_by_range = dict.fromkeys(RANGE_CLASSES, 0)
+        self.fixes_rejected = 0  # fixes that failed it
+        self.rejected = np.zeros(n, dtype=bool)  # sensors with at least one such fix
+        self._fix_var = np.zeros(n)  # predicted error variance of each accepted fix, m^2
 
     def _measure_links(self) -> csr_matrix:
         """Hello phase: each link's length from the mean of its two RSS estimates."""
@@ -199,9 +216,51 @@ class World:
             return ready
         offsets, w, _ = self._gather(ready)
         newly = ready[can_localize_ragged(offsets, w, loc.min_beacons, loc.collinearity_tol_m)]
+        if newly.size and self.check_fixes:
+            newly = self._accept_consistent(newly)
         self.localized[newly] = True
         self.localized_count += int(newly.size)
         return newly
+
+    def _accept_consistent(self, candidates: np.ndarray) -> np.ndarray:
+        """Those of ``candidates`` whose fix passes the sensor's own consistency test
+        (:mod:`sedmag.physics.consistency`): residuals of its beacons, no second basin
+        that fits as well, its predicted error, and its distance to the neighbours that
+        hold a fix. Their fixes are kept (the solve the lazy :meth:`estimates` would
+        make now: the same bits); the others are counted in :attr:`fixes_rejected` and
+        stay unlocalized."""
+        offsets, w, s = self._gather(candidates)
+        fixes = trilaterate_ragged(offsets, w, s, self._h,
+                                   iterations=self._scenario.localization.solver_iterations)
+        radio = self._scenario.radio
+        var = beacon_variances(s, radio, self._gnss_sigma_m)
+        stat, major = fix_statistics(offsets, w, s, var, fixes, self._h)
+        # each neighbour that holds a fix must be within the range (up to its errors)
+        rows = self._tables.links[candidates]
+        nb = rows.indices
+        known = self.localized[nb]
+        owner = np.repeat(np.arange(candidates.size), np.diff(rows.indptr))[known]
+        far = link_excess(fixes[owner], self._estimates[nb[known]], major[owner],
+                          self._fix_var[nb[known]], radio.sensor_range_m) > LINK_SIGMAS
+        linked_ok = np.bincount(owner[far], minlength=candidates.size) == 0
+        limit = chi2_threshold(np.diff(offsets) - 2)
+        ok = (stat <= limit) & linked_ok & (
+            major <= (MAX_SIGMA_FRACTION * radio.sensor_range_m) ** 2)
+        if ok.any():  # the costlier test last, on the fixes that passed the others
+            sub = np.flatnonzero(ok)
+            sub_offsets, sub_w, sub_s = self._gather(candidates[sub])
+            _, alt_stat = mirror_fit(sub_offsets, sub_w, sub_s,
+                                     beacon_variances(sub_s, radio, self._gnss_sigma_m),
+                                     fixes[sub], self._h,
+                                     AMBIGUITY_SIGMAS * np.sqrt(major[sub]))
+            ok[sub] = ~((alt_stat <= limit[sub])
+                        & (alt_stat - stat[sub] <= chi2_threshold(np.ones(1))[0]))
+        self.fixes_rejected += int((~ok).sum())
+        self.rejected[candidates[~ok]] = True
+        good = candidates[ok]
+        self._estimates[good] = fixes[ok]
+        self._fix_var[good] = major[ok]
+        return good
 
     def estimates(self, sensors: np.ndarray) -> np.ndarray:
         """Current own estimates (m) of ``sensors`` (NaN where not localized), each solved
