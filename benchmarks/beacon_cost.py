@@ -12,6 +12,10 @@ and its beacons (position, range, probe) recorded; the same beacons are then rep
 and numpy (``World(..., compiled=False)``) alternately, in this one process. The replies
 are checked identical; the figure is the CPU time of the replay divided by the beacons
 (microseconds per beacon, best of the repeats), plus the hearers per beacon.
+
+Measured (2-core x86_64 machine, 2026-12-22 13:01 UTC, load average 7.3, ``--sizes 480
+10000 --repeats 2``; docs/scale.md): 27.8 us compiled against 108.7 us numpy at 480
+sensors (3.9x), 36.8 against 116.2 us at 10,000 (3.2x).
 """
 
 from __future__ import annotations

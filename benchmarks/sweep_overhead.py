@@ -20,6 +20,12 @@ One sweep (``--planner``, ``--sensors``, ``--seeds`` missions; 40 by default) th
 ``driver share`` the driver's CPU (less the missions it ran itself) over the total.
 Every source tree (``--old-src`` for main, measured in the same run) uses the same
 interpreter and the same numba cache state (warm: ``sedmag warmup`` first).
+
+Measured (2-core x86_64 machine, 2026-12-22, load average 4-8 from other jobs;
+docs/scale.md): with ``--sensors 20 --seeds 4`` (the workers' start-up alone) a
+2-worker sweep's processes besides the driver took 5.76 CPU s on the base (434e7e9),
+3.80 with the lazy ``sedmag.study`` package and 2.54 with the forkserver preload; the
+default 40-mission sweep: driver share 8-10 %, overhead 27-39 % (noisy under load).
 """
 
 from __future__ import annotations
