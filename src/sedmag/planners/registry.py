@@ -71,6 +71,7 @@ _BUILTIN_CLASSES: dict[str, str] = {
     "hilbert": "sedmag.planners.static:HilbertPlanner",
     "circles": "sedmag.planners.static:CirclesPlanner",
     "lmat": "sedmag.planners.static:LmatPlanner",
+    "cover": "sedmag.planners.cover:CoverPlanner",
 }
 
 
