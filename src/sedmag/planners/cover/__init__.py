@@ -48,7 +48,7 @@ class CoverPlanner:
     ----------
     k : covering points each sensor is planned to get.
     cover_radius_m : ground radius within which a point covers a sensor, m (``None``:
-        0.95 times the sensor range).
+        the sensor range).
     grid_factor : candidate grid spacing as a fraction of the cover radius.
     spread : least smaller eigenvalue of a sensor's bearing scatter.
     leg_spacing_m : beacon spacing along the tour's legs, m.
@@ -59,6 +59,8 @@ class CoverPlanner:
     map_drift : margin growth per metre of graph distance from an anchor.
     min_anchors : localized sensors the opening flight waits for.
     opening_radii_m : radii of the opening flight's triangles, m.
+    check_every : least route points flown between two checks for sensors the rest of
+        the route will not reach (0: repair only after the tour).
     repair_rounds, repair_radius_m, repair_factor, consistency_m : the repair (see the
         module docstring).
     reuse_tol_m, sweep_rounds, sweep_radius_m : the WSA fallback's (as SEDMAG's).
@@ -66,20 +68,21 @@ class CoverPlanner:
 
     name: str = "cover"
     k: int = 3
-    cover_radius_m: float | None = 12.0
+    cover_radius_m: float | None = None
     grid_factor: float = 0.5
-    spread: float = 0.6
+    spread: float = 0.3
     leg_spacing_m: float = 0.5
     beacon_reach_m: float | None = None
     crlb_target_m: float | None = 0.3
     crlb_offset_m: float = 1.5
     map_iterations: int = 40
-    map_drift: float = 0.02
+    map_drift: float = 0.0
     min_anchors: int = 6
     opening_radii_m: tuple[float, ...] = (3.0, 6.0, 10.0)
+    check_every: int = 0
     repair_rounds: int = 3
     repair_radius_m: float = 3.0
-    repair_factor: float = 1.5
+    repair_factor: float = 2.0
     consistency_m: float = 2.0
     reuse_tol_m: float = 0.5
     sweep_rounds: int = 20
@@ -97,6 +100,7 @@ class CoverPlanner:
         "map_iterations": Interval(0, 10_000),
         "map_drift": Interval(0, 10),
         "min_anchors": Interval(3, 10_000),
+        "check_every": Interval(0, 10**6),
         "repair_rounds": Interval(0, 100),
         "repair_radius_m": Interval(0, 1e4, closed="right", unit="m"),
         "repair_factor": Interval(0, 100, closed="right"),

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.sparse.csgraph import dijkstra
+from scipy.spatial import cKDTree
 
 from sedmag.physics.bounds import position_crlb_ragged
 from sedmag.planners.base import first_contact
@@ -56,6 +57,7 @@ class CoverDrone(SensorVisits):
         n = self.tables.size
         self.est = np.full((n, 2), np.nan)
         self.localized = np.zeros(n, dtype=bool)
+        self.flown: dict[str, float] = {}
         self.counts: dict[str, int] = {"beacons_planned": 0, "cover_points": 0,
                                        "crlb_points": 0, "repair_points": 0,
                                        "repair_sensors": 0, "opening_beacons": 0}
@@ -78,7 +80,7 @@ class CoverDrone(SensorVisits):
             route = self._plan(positions, margins)
             plan_s = time.perf_counter() - t1
             info["cover_route_points"] = int(route.shape[0])
-            yield from self._fly(route)
+            positions = yield from self._fly_checking(sub, route, positions)
             for r in range(self.options.repair_rounds):
                 more = yield from self._repair(sub, positions)
                 if more is None:
@@ -97,6 +99,7 @@ class CoverDrone(SensorVisits):
             "unlocalized_before_wsa": before,
             "wsa_sweep_visits": swept,
             **self.counts,
+            **self.flown,
             **self.split_facts(),
         })
         return info
@@ -208,9 +211,14 @@ class CoverDrone(SensorVisits):
             out[i] = vecs[:, 0]
         return out
 
-    def _fly(self, route: np.ndarray) -> Step:
-        """Fly the route, beaconing every ``leg_spacing_m`` along it and at its points."""
+    def _fly(self, route: np.ndarray, key: str = "cover_flight_m") -> Step:
+        """Fly the route, beaconing every ``leg_spacing_m`` along it and at its points;
+        its length adds to the count ``key``."""
         stops = leg_points(self.drone.position, route, self.options.leg_spacing_m)
+        if stops.shape[0]:
+            legs = np.diff(np.concatenate([np.asarray(self.drone.position)[None, :], stops]),
+                           axis=0)
+            self.flown[key] = self.flown.get(key, 0.0) + float(np.linalg.norm(legs, axis=1).sum())
         rng_m = self.drone.range_covering(self.beacon_reach)
         for p in stops:
             yield from self.drone.move(p)
@@ -220,44 +228,90 @@ class CoverDrone(SensorVisits):
 
     # --- 4. repair ----------------------------------------------------------------
 
-    def _repair(self, sub: Any, positions: np.ndarray) -> Generator[
+    def _fly_checking(self, sub: Any, route: np.ndarray, positions: np.ndarray) -> Generator[
+            Action, Observation, np.ndarray]:
+        """Fly the route in about ten chunks (at least ``check_every`` points each); after
+        each, repair (:meth:`_repair`) the sensors the rest of the route will not reach
+        (no stop left within the beacon reach of their mapped position), while the drone
+        is still near them. Returns the updated map."""
+        o = self.options
+        if o.check_every == 0 or o.repair_rounds == 0:
+            yield from self._fly(route)
+            return positions
+        chunk = max(o.check_every, math.ceil(route.shape[0] / 10))
+        checked = ~np.isfinite(positions[:, 0])
+        for start in range(0, route.shape[0], chunk):
+            yield from self._fly(route[start:start + chunk])
+            rest = route[start + chunk:]
+            if rest.shape[0] == 0:
+                break
+            stops = leg_points(self.drone.position, rest, o.leg_spacing_m)
+            near, _ = cKDTree(stops).query(np.nan_to_num(positions, nan=1e12),
+                                           distance_upper_bound=self.beacon_reach)
+            done = ~np.isfinite(near) & ~checked
+            if not done.any():
+                continue
+            checked |= done
+            more = yield from self._repair(sub, positions, done, "inline_repair_flight_m")
+            if more is not None:
+                positions = more
+        return positions
+
+    def _repair(self, sub: Any, positions: np.ndarray, scope: np.ndarray | None = None,
+                key: str = "repair_flight_m") -> Generator[
             Action, Observation, np.ndarray | None]:
-        """One repair round: find the sensors unlocalized, poorly fixed (bound from the
-        beacons they hold above target) or contradicting their neighbour table; update
-        the map on the others' estimates; fly extra beacons for them. None when none."""
+        """One repair round over ``scope`` (``mine`` order; default all): find the
+        sensors unlocalized, poorly fixed (bound from the beacons they hold, at their
+        estimate, above ``repair_factor * crlb_target_m``) or contradicting their
+        neighbour table; update the map on the others' estimates; fly extra beacons for
+        them (a multicover of radius ``repair_radius_m`` for the lost ones, a ring for
+        the contradicted ones, a point on the worst-fixed axis for the poorly fixed
+        ones). None when there is none."""
         o = self.options
         mine = self.mine
+        scope = np.ones(mine.size, dtype=bool) if scope is None else scope
         yield from self._refresh(mine)
         ok = self.localized[mine].copy()
-        bound = np.full(mine.size, np.inf)
-        if ok.any():
-            held = mine[ok]
+        bound = np.zeros(mine.size)
+        held = mine[ok & scope]
+        lists = None
+        if held.size:
             lists = yield from self._beacon_lists(held)
             counts = np.asarray([b.shape[0] for b in lists.beacons], dtype=np.int64)
             offsets = np.concatenate([[0], np.cumsum(counts)])
             wp = np.concatenate([b[:, :2] for b in lists.beacons]) if counts.sum() \
                 else np.zeros((0, 2))
-            bound[ok] = position_crlb_ragged(self.est[held], offsets, wp,
-                                             self.drone.altitude_m, self.drone.brief.radio)
+            bound[ok & scope] = position_crlb_ragged(self.est[held], offsets, wp,
+                                                     self.drone.altitude_m,
+                                                     self.drone.brief.radio)
         good = ok & (bound <= o.crlb_target_m * o.repair_factor) if o.crlb_target_m \
             is not None else ok.copy()
-        agree = yield from self._consistent(ok)
+        agree = yield from self._consistent(ok & scope)
         good &= agree
-        bad = ~good
+        bad = ~good & scope
+        good = ~bad & ok
         if not bad.any():
             return None
         self.counts["repair_sensors"] += int(bad.sum())
         x = positions.copy()
         x[good] = self.est[mine][good]
-        fixable = ok & bad & agree  # a bound above target: its own estimate is right enough
-        x[fixable] = self.est[mine][fixable]
-        x = stress_refine(sub, x, pinned=good, iterations=o.map_iterations)
+        weak = ok & bad & agree  # a bound above target: its own estimate is right enough
+        x[weak] = self.est[mine][weak]
+        x = stress_refine(sub, x, pinned=good | weak, iterations=o.map_iterations)
+        lost = bad & ~weak  # unlocalized, or an estimate its neighbours contradict
         margins = self._margins(sub, x, good)
-        route = self._plan(x, np.minimum(margins, o.repair_radius_m / 2.0), needy=bad,
-                           radius=o.repair_radius_m, extra=self._rings(ok & ~agree, good))
+        extra = [self._rings(ok & ~agree, good)]
+        for k in np.flatnonzero(weak).tolist():  # one point on the worst-fixed axis
+            assert lists is not None
+            wp = lists.beacons[int(np.searchsorted(held, mine[k]))][:, :2]
+            extra.append(x[k] + o.crlb_offset_m * self._weak_dirs(x[k][None, :], wp))
+        self.counts["crlb_repair_points"] = self.counts.get("crlb_repair_points", 0) \
+            + int(weak.sum())
+        route = self._plan(x, np.minimum(margins, o.repair_radius_m / 2.0), needy=lost,
+                           radius=o.repair_radius_m, extra=np.concatenate(extra))
         if route.shape[0] == 0:
             return None
-        yield from self._fly(route)
+        yield from self._fly(route, key)
         return x
 
     def _rings(self, wrong: np.ndarray, good: np.ndarray) -> np.ndarray:
@@ -284,8 +338,9 @@ class CoverDrone(SensorVisits):
     def _consistent(self, ok: np.ndarray) -> Generator[Action, Observation, np.ndarray]:
         """Whether the estimate of each of this drone's localized sensors (``ok``, in
         ``mine`` order) agrees with its neighbour table: for every localized neighbour
-        (of any cell), ``| |e_i - e_j| - l_ij | - 0.3 l_ij <= consistency_m`` (0.3 l is
-        about 2.5 sigma of an RSS link length at sigma sqrt(3) dB)."""
+        (of any cell) ``j`` but fewer than a third, ``| |e_i - e_j| - l_ij | - 0.5 l_ij <=
+        consistency_m`` (0.5 l is about 4 sigma of an RSS link length at sigma sqrt(3)
+        dB; the third keeps one wrong estimate from flagging its neighbours)."""
         links = self.tables.links
         mine = self.mine
         nbrs = np.unique(links[mine].indices)
@@ -301,7 +356,8 @@ class CoverDrone(SensorVisits):
                 continue
             link = self.tables.link_lengths(i)[known]
             gap = np.abs(np.linalg.norm(self.est[j[known]] - self.est[i], axis=1) - link)
-            out[k] = float(np.max(gap - 0.3 * link)) <= self.options.consistency_m
+            wrong = gap - 0.5 * link > self.options.consistency_m
+            out[k] = 3 * int(wrong.sum()) < wrong.size  # a wrong neighbour flags only itself
         return out
 
     # --- derived options ----------------------------------------------------------
@@ -309,7 +365,7 @@ class CoverDrone(SensorVisits):
     @property
     def cover_radius(self) -> float:
         r = self.options.cover_radius_m
-        return r if r is not None else 0.95 * self.drone.ground_sensor_range_m
+        return r if r is not None else self.drone.ground_sensor_range_m
 
     @property
     def beacon_reach(self) -> float:
