@@ -58,6 +58,7 @@ class CoverDrone(SensorVisits):
         self.est = np.full((n, 2), np.nan)
         self.localized = np.zeros(n, dtype=bool)
         self.flown: dict[str, float] = {}
+        self.sent: list[tuple[float, float]] = []  # where this drone beaconed, m
         self.counts: dict[str, int] = {"beacons_planned": 0, "cover_points": 0,
                                        "crlb_points": 0, "repair_points": 0,
                                        "repair_sensors": 0, "opening_beacons": 0}
@@ -131,6 +132,7 @@ class CoverDrone(SensorVisits):
                 yield from self.drone.move(centre + radius * np.array([math.cos(a),
                                                                        math.sin(a)]))
                 heard: BeaconHeard = yield from self.drone.beacon(reach)
+                self.sent.append(self.drone.position)
                 self.counts["opening_beacons"] += 1
                 heard_any.update(heard.sensors.tolist())
             ask = np.intersect1d(np.asarray(sorted(heard_any), dtype=np.int64), self.mine)
@@ -223,6 +225,7 @@ class CoverDrone(SensorVisits):
         for p in stops:
             yield from self.drone.move(p)
             yield from self.drone.beacon(rng_m)
+            self.sent.append(self.drone.position)
         self.counts["beacons_planned"] += int(stops.shape[0])
         return None
 
@@ -287,6 +290,8 @@ class CoverDrone(SensorVisits):
         good = ok & (bound <= o.crlb_target_m * o.repair_factor) if o.crlb_target_m \
             is not None else ok.copy()
         agree = yield from self._consistent(ok & scope)
+        if lists is not None:
+            agree[ok & scope] &= self._heard_consistent(held, lists)
         good &= agree
         bad = ~good & scope
         good = ~bad & ok
@@ -334,6 +339,23 @@ class CoverDrone(SensorVisits):
             a = np.arange(6) * math.pi / 3.0
             out.append(centre + rad * np.stack([np.cos(a), np.sin(a)], axis=1))
         return np.concatenate(out) if out else np.zeros((0, 2))
+
+    def _heard_consistent(self, held: np.ndarray, lists: BeaconLists) -> np.ndarray:
+        """Whether each sensor of ``held`` heard at least half of this drone's beacons
+        sent within ``0.6`` times the beacon reach of its estimate (at that distance a
+        beacon is heard unless shadowing exceeds about 4 sigma, so an estimate that
+        misses most of them is wrong; beacon loss alone leaves it most of them)."""
+        out = np.ones(held.size, dtype=bool)
+        if not self.sent:
+            return out
+        near = 0.6 * self.beacon_reach
+        tree = cKDTree(np.asarray(self.sent))
+        total = np.asarray([len(x) for x in tree.query_ball_point(self.est[held], near)])
+        for k, b in enumerate(lists.beacons):
+            if total[k] >= 4:
+                d = np.linalg.norm(b[:, :2] - self.est[held[k]], axis=1)
+                out[k] = 2 * int(np.count_nonzero(d <= near)) >= total[k]
+        return out
 
     def _consistent(self, ok: np.ndarray) -> Generator[Action, Observation, np.ndarray]:
         """Whether the estimate of each of this drone's localized sensors (``ok``, in
