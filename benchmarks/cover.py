@@ -14,7 +14,8 @@ the flight) at 480 and up to 10,000 sensors. Run::
 
     .venv/bin/python benchmarks/cover.py --out benchmarks/results/cover.json > report.md
     .venv/bin/python benchmarks/cover.py --seeds 1000-1009 --sensors 160,480   # smaller
-    .venv/bin/python benchmarks/cover.py --report benchmarks/results/cover.json  # no missions
+    .venv/bin/python benchmarks/cover.py --report benchmarks/results/cover.json \
+        --figure docs/figures/cover_pareto.png                   # no missions
 """
 
 from __future__ import annotations
@@ -127,12 +128,14 @@ def report(data: dict[str, Any], out: Any) -> None:
                     return np.array([r[k] for r in rs], dtype=float)
 
                 oracle = f("path_oracle_m")
+                bound = f("path_lower_bound_m")
+                over_bound = f("path_length_m")[bound > 0] / bound[bound > 0]
                 out.write(f"| {m} | {n} | {p} | {f('localized_ratio').min():.3f} | "
                           f"{np.nanmean(f('rmse_m')):.3f} | {f('energy_paper_j').mean():.1f} | "
                           f"{f('energy_rotary_wing_j').mean() / 1000:.1f} | "
                           f"{f('path_length_m').mean():.0f} | "
                           f"{np.nanmean(f('path_length_m') / oracle):.2f} | "
-                          f"{np.mean(f('path_length_m') / f('path_lower_bound_m')):.2f} | "
+                          f"{np.mean(over_bound) if over_bound.size else float('nan'):.2f} | "
                           f"{f('latency_s').mean():.0f} |\n")
     out.write("\n## Targets of issue 24\n\n")
 
@@ -194,6 +197,42 @@ def report(data: dict[str, Any], out: Any) -> None:
     out.write("\n".join(lines) + "\n")
 
 
+def figure(data: dict[str, Any], path: str) -> None:
+    """The Pareto figure: mean energy (paper model) against mean RMSE per planner and
+    sensor count, one drone, fault-free; the lower bound's and the oracle's paths, priced
+    at the paper's 0.1 J/m, as dashed and dotted reference lines per sensor count."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = [r for r in data["rows"] if r["drones"] == 1 and not r["fault"]]
+    counts = sorted({r["sensors"] for r in rows})
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    markers = dict(zip(SINGLE, "o^sD", strict=True))
+    colours = plt.get_cmap("viridis")(np.linspace(0.0, 0.85, len(counts)))
+    for colour, n in zip(colours, counts, strict=True):
+        at = [r for r in rows if r["sensors"] == n]
+        for p in SINGLE:
+            rs = [r for r in at if r["planner"] == p]
+            if rs:
+                ax.scatter(np.nanmean([r["rmse_m"] for r in rs]),
+                           np.mean([r["energy_paper_j"] for r in rs]), marker=markers[p],
+                           color=colour, s=46, label=f"{p}, {n}")
+        bound = 0.1 * np.mean([r["path_lower_bound_m"] for r in at])
+        ax.axhline(bound, color=colour, ls="--", lw=0.8)
+        oracle = [r["path_oracle_m"] for r in at if r["path_oracle_m"]]
+        if oracle:
+            ax.axhline(0.1 * np.mean(oracle), color=colour, ls=":", lw=0.8)
+    ax.set_xlabel("RMSE (m)")
+    ax.set_ylabel("energy, paper model (J)")
+    ax.set_title("Energy against accuracy, 1 drone (dashed: path bound, dotted: oracle)",
+                 fontsize=9)
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+
+
 def _seeds(text: str) -> list[int]:
     a, _, b = text.partition("-")
     return list(range(int(a), int(b or a) + 1))
@@ -210,10 +249,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", help="write the measured rows as JSON here")
     ap.add_argument("--report", help="only print the report of a JSON written by --out")
+    ap.add_argument("--figure", help="with --report: also draw the Pareto figure here")
     args = ap.parse_args(argv)
     if args.report:
         with open(args.report) as fh:
-            report(json.load(fh), sys.stdout)
+            data = json.load(fh)
+        report(data, sys.stdout)
+        if args.figure:
+            figure(data, args.figure)
         return 0
     seeds = _seeds(args.seeds)
     counts = [int(x) for x in args.sensors.split(",")]

@@ -81,7 +81,7 @@ class CoverPlanner:
     opening_radii_m: tuple[float, ...] = (3.0, 6.0, 10.0)
     check_every: int = 0
     repair_rounds: int = 3
-    repair_radius_m: float = 3.0
+    repair_radius_m: float = 9.0
     repair_factor: float = 2.0
     consistency_m: float = 2.0
     reuse_tol_m: float = 0.5
