@@ -58,7 +58,8 @@ class CoverPlanner:
     map_iterations : stress-majorization iterations per map update.
     map_drift : margin growth per metre of graph distance from an anchor.
     min_anchors : localized sensors the opening flight waits for.
-    opening_radii_m : radii of the opening flight's triangles, m.
+    opening_radius_m, opening_rings : the opening flight's triangles have radii
+        ``opening_radius_m`` times 1, 2, ..., ``opening_rings``, m.
     check_every : least route points flown between two checks for sensors the rest of
         the route will not reach (0: repair only after the tour).
     repair_rounds, repair_radius_m, repair_factor, consistency_m : the repair (see the
@@ -78,7 +79,8 @@ class CoverPlanner:
     map_iterations: int = 40
     map_drift: float = 0.0
     min_anchors: int = 6
-    opening_radii_m: tuple[float, ...] = (3.0, 6.0, 10.0)
+    opening_radius_m: float = 3.0
+    opening_rings: int = 3
     check_every: int = 0
     repair_rounds: int = 3
     repair_radius_m: float = 9.0
@@ -100,6 +102,8 @@ class CoverPlanner:
         "map_iterations": Interval(0, 10_000),
         "map_drift": Interval(0, 10),
         "min_anchors": Interval(3, 10_000),
+        "opening_radius_m": Interval(0, 1e4, closed="right", unit="m"),
+        "opening_rings": Interval(1, 100),
         "check_every": Interval(0, 10**6),
         "repair_rounds": Interval(0, 100),
         "repair_radius_m": Interval(0, 1e4, closed="right", unit="m"),

@@ -126,7 +126,8 @@ class CoverDrone(SensorVisits):
         centre = np.asarray(self.drone.position, dtype=float)
         reach = self.drone.range_covering(self.drone.ground_sensor_range_m)
         heard_any: set[int] = set()
-        for ring, radius in enumerate(self.options.opening_radii_m):
+        for ring in range(self.options.opening_rings):
+            radius = (ring + 1) * self.options.opening_radius_m
             for j in range(3):
                 a = ring * math.pi / 3.0 + j * 2.0 * math.pi / 3.0
                 yield from self.drone.move(centre + radius * np.array([math.cos(a),
