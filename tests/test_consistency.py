@@ -186,11 +186,11 @@ def _far_off(result):
 def test_no_localized_sensor_is_far_off_at_high_beacon_loss(monkeypatch):
     """Issue 25's case: sedmag, 240 sensors, 80 % beacon loss, seed 5002. Without the
     test 239 sensors counted as localized, 97 of them more than half the radio range
-    off (117.7 m at worst); with it none is, every sensor is localized, and the rejected
-    fixes are in the metrics."""
+    off (117.7 m at worst); with it none is, at most 2 sensors are left unlocalized
+    (1 on this commit), and the rejected fixes are in the metrics."""
     result = run_mission(LOSSY, get_planner("sedmag"), seed=5002)
     assert _far_off(result) == 0
-    assert result.localized_ratio == 1.0
+    assert result.localized_ratio >= 238 / 240
     m = result.metrics()
     assert isinstance(m["fixes_rejected"], int) and m["fixes_rejected"] > 0
     monkeypatch.setattr(World, "check_fixes", False)
@@ -206,3 +206,15 @@ def test_rejected_fixes_are_counted_and_leave_the_sensor_unlocalized(monkeypatch
     result = run_mission(Scenario(sensors=30), get_planner("zcurve"), seed=0)
     assert not result.localized.any()
     assert result.metrics()["fixes_rejected"] >= int((result.beacons_received >= 3).sum())
+
+
+def test_a_fix_on_an_arc_around_one_close_waypoint_is_not_counted():
+    """SSEDMAG-reduced, 240 sensors, half of them dead, seed 5005: one sensor heard one
+    waypoint 5 m away three times and two others 15 and 24 m away, and its fix lay 10 m
+    from the truth along the circle around the close waypoint, with a predicted error
+    of 2 m. The search on that circle (mirror_fit's ring) finds the other, as good fit:
+    no counted sensor is more than half the range off."""
+    result = run_mission(Scenario(sensors=240, dead_sensors=0.5), get_planner("ssedmag-reduced"),
+                         seed=5005)
+    assert _far_off(result) == 0
+

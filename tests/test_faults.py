@@ -470,9 +470,9 @@ def test_one_failure_given_as_a_list_is_the_single_failure_and_unchanged():
     25's consistency test of the sensors' fixes changed every mission's results)."""
     one = Scenario(sensors=120, drones=4, drone_failure=(1, 40.0))
     assert Scenario(sensors=120, drones=4, drone_failure=[(1, 40.0)]) == one
-    want = {"ssedmag": (1663.5871757225354, 488.97870561241814, 178),
+    want = {"ssedmag": (1672.770852611373, 493.5718240568368, 180),
             "sedmag": (1786.8372152610823, 428.6425101040684, 249),
-            "ssedmag-reduced": (1155.7371367059545, 315.7955145170428, 111)}
+            "ssedmag-reduced": (1247.903933565144, 294.7029665505217, 120)}
     for name, (length, latency, beacons) in want.items():
         m = run_mission(one, get_planner(name), seed=3).metrics()
         assert m["faults"]["drone_failure"] == [1, 40.0]

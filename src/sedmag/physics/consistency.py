@@ -23,7 +23,10 @@ distance ``d``. At its fix ``p`` the sensor computes
 * the **other basin**: waypoints close to a line admit a second, mirror-image fit that
   is locally as precise (seen: Zcurve fixes 10-12 m off with a predicted error of
   1 m). The sensor refits from its fix's mirror images across the lines through pairs
-  of its nearest waypoints (:func:`mirror_fit`), keeping fits more than
+  of its nearest waypoints, and from points on the measured circle around its nearest
+  waypoint (a fix that can slide along an arc around one close waypoint: seen, an
+  SSEDMAG-reduced fix 10 m off with a predicted error of 2 m) (:func:`mirror_fit`),
+  keeping points and fits more than
   :data:`AMBIGUITY_SIGMAS` predicted standard deviations from the fix (where the fix's
   own basin would cost 25 more). When the best of them passes the residual test and
   costs at most the 1-dof quantile of :data:`FALSE_ALARM` more than the fix (a
@@ -63,6 +66,8 @@ MAX_SIGMA_FRACTION = 1.0 / 6.0
 AMBIGUITY_SIGMAS = 5.0
 #: How many standard deviations beyond the radio range a linked neighbour's fix may be.
 LINK_SIGMAS = 3.0
+#: Points tried on the measured circle of a sensor's nearest waypoint (:func:`mirror_fit`).
+_RING = 12
 #: Floor of a log-range standard deviation (no shadowing: the solver's rounding).
 _SIGMA_FLOOR = 1e-6
 
@@ -244,6 +249,20 @@ def _mirror_kernel(offsets: np.ndarray, wx_all: np.ndarray, wy_all: np.ndarray,
                                               iterations, sums, trial)
                 if cost < stat[k] and math.hypot(qx - px[k], qy - py[k]) > away[k]:
                     ax[k], ay[k], stat[k] = qx, qy, cost
+        # points on the measured circle of the nearest waypoint, and where they lead:
+        # a fit that far along an arc around one close waypoint is not pinned down
+        c0 = order[0]
+        radius = math.sqrt(max(s[c0] * s[c0] - h2, 0.0))
+        for q in range(_RING):
+            angle = 2.0 * math.pi * q / _RING
+            qx, qy = wx[c0] + radius * math.cos(angle), wy[c0] + radius * math.sin(angle)
+            cost = _weighted_cost(qx, qy, wx, wy, log_s, var, h2, sums)
+            if cost < stat[k] and math.hypot(qx - px[k], qy - py[k]) > away[k]:
+                ax[k], ay[k], stat[k] = qx, qy, cost
+            qx, qy, cost = _refit_on_side(qx, qy, qx, qy - 1e9, 0.0, 1.0, wx, wy, log_s, var,
+                                          h2, iterations, sums, trial)
+            if cost < stat[k] and math.hypot(qx - px[k], qy - py[k]) > away[k]:
+                ax[k], ay[k], stat[k] = qx, qy, cost
     return ax, ay, stat
 
 
@@ -254,7 +273,9 @@ def mirror_fit(offsets: np.ndarray, waypoints: np.ndarray, slant_m: np.ndarray,
     """The best other basin of each sensor's fit, at least ``away_m`` (S,) m from its
     fix: for each line through two of its ``nearest`` waypoints (by measured range),
     Levenberg-Marquardt on the normalized residuals from the fix's mirror image across
-    that line, never crossing it (the flip ambiguity of waypoints near a line). Returns
+    that line, never crossing it (the flip ambiguity of waypoints near a line); and
+    each of ``_RING`` points on the measured circle around the nearest waypoint, and
+    the unconstrained fit from it (a fix free to slide along that circle). Returns
     the (S, 2) alternatives, m (NaN: none), and their statistics (as
     :func:`fix_statistics`'s first; ``inf``: none)."""
     offsets = np.ascontiguousarray(offsets, dtype=np.int64)
