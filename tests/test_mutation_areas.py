@@ -501,3 +501,29 @@ def test_the_kml_path_is_drawn_in_the_path_colour(geo_mission):
 
     text = kml_text(geo_mission, LocalFrame(52.2053, 0.1218))
     assert "<kml:color>ffb47700</kml:color>" in text or "<color>ffb47700</color>" in text
+
+
+def test_the_repair_counts_every_part_it_moves():
+    """0-1-2-3-4 on a line, roots 0 (drone 0) and 4 (drone 1); sensor 2 of drone 0 and
+    sensor 1 of drone 1 are cut off from their roots: both move (2 to drone 1, then 1,
+    tied between the two cells, to the lower drone 0), two sensors in all."""
+    from scipy.sparse import csr_matrix
+
+    from sedmag.planners.sectors import repair_cells
+
+    i, j = [0, 1, 2, 3], [1, 2, 3, 4]
+    links = csr_matrix(([1.0] * 8, (i + j, j + i)), shape=(5, 5))
+    fixed, moved = repair_cells(links, np.array([0, 1, 0, 1, 1]), [0, 4],
+                                np.ones(5, dtype=bool))
+    assert fixed.tolist() == [0, 0, 1, 1, 1] and moved == 2
+
+
+def test_drone_0_coordinates_and_reports_the_split():
+    from sedmag import get_planner, run_mission
+
+    region = ((0.0, 0.0), (80.0, 0.0), (80.0, 80.0), (0.0, 80.0))
+    r = run_mission(Scenario(sensors=90, region=region, drones=2),
+                    get_planner("ssedmag-reduced-balanced"), seed=0)
+    coordinator, other = r.planner_info["drones"]
+    assert "balance_time_s" in coordinator["split"] and "moves" in coordinator["split"]
+    assert "split" not in other
