@@ -64,14 +64,16 @@ CONSISTENCY: tuple[tuple[str, str, dict[str, Any], int, tuple[str, ...]], ...] =
 GRIDS = {"faults": LEVELS, "consistency": CONSISTENCY}
 
 
-def tasks(seeds: range, grid: str = "faults") -> list[MissionTask]:
-    """Every mission of the table, in table order."""
+def tasks(seeds: range, grid: str = "faults", *, unchecked: bool = False) -> list[MissionTask]:
+    """Every mission of the table, in table order (``unchecked``: every fix counts, the
+    paper's rule, ``fix_test = "none"``)."""
+    check = {"fix_test": "none"} if unchecked else {}
     out = []
     for fault, label, extra, drones, planners in GRIDS[grid]:
         for planner in planners:
             for seed in seeds:
                 out.append(MissionTask("faults", len(out), f"{fault}|{label}|{planner}",
-                                       planner, {}, {**BASE, **extra, "drones": drones},
+                                       planner, {}, {**BASE, **extra, **check, "drones": drones},
                                        seed))
     return out
 
@@ -94,13 +96,6 @@ def run(task: MissionTask) -> dict[str, Any]:
             **{k: m[k] for k in ("rmse_m", "max_error_m", "energy_j", "latency_s",
                                  "beacon_points", "fixes_rejected")},
             "far_off": int((result.errors_m[result.localized] > half).sum())}
-
-
-def _unchecked() -> None:
-    """Worker initializer of ``--unchecked``: fixes count without the consistency test."""
-    from sedmag.world.truth import World
-
-    World.check_fixes = False
 
 
 def _mean(values: list[float | None]) -> float:
@@ -148,9 +143,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--unchecked", action="store_true",
                         help="fixes count without the sensors' consistency test")
     args = parser.parse_args(argv)
-    todo = tasks(range(args.first_seed, args.first_seed + args.seeds), args.grid)
-    with ProcessPoolExecutor(max_workers=args.workers,
-                             initializer=_unchecked if args.unchecked else None) as pool:
+    todo = tasks(range(args.first_seed, args.first_seed + args.seeds), args.grid,
+                 unchecked=args.unchecked)
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
         rows = list(pool.map(run, todo, chunksize=4))
     text = table(rows)
     if args.out is not None:

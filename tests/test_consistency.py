@@ -3,6 +3,7 @@ reference values and properties (sedmag.physics.consistency), and the mission th
 test keeps from counting sensors far off (sedmag.world.truth)."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -10,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sedmag import Scenario, get_planner, run_mission
-from sedmag.core.config import RadioConfig
+from sedmag.core.config import LocalizationConfig, RadioConfig
 from sedmag.physics.consistency import (
     FALSE_ALARM,
     beacon_variances,
@@ -21,7 +22,6 @@ from sedmag.physics.consistency import (
     mirror_fit,
 )
 from sedmag.physics.localization import ragged_offsets, trilaterate_ragged
-from sedmag.world.truth import World
 
 RADIO = RadioConfig()
 
@@ -183,7 +183,7 @@ def _far_off(result):
     return int((result.errors_m[result.localized] > r / 2).sum())
 
 
-def test_no_localized_sensor_is_far_off_at_high_beacon_loss(monkeypatch):
+def test_no_localized_sensor_is_far_off_at_high_beacon_loss():
     """Issue 25's case: sedmag, 240 sensors, 80 % beacon loss, seed 5002. Without the
     test 239 sensors counted as localized, 97 of them more than half the radio range
     off (117.7 m at worst); with it none is, at most 2 sensors are left unlocalized
@@ -193,8 +193,8 @@ def test_no_localized_sensor_is_far_off_at_high_beacon_loss(monkeypatch):
     assert result.localized_ratio >= 238 / 240
     m = result.metrics()
     assert isinstance(m["fixes_rejected"], int) and m["fixes_rejected"] > 0
-    monkeypatch.setattr(World, "check_fixes", False)
-    unchecked = run_mission(LOSSY, get_planner("sedmag"), seed=5002)
+    paper_rule = replace(LOSSY, localization=LocalizationConfig(fix_test="none"))
+    unchecked = run_mission(paper_rule, get_planner("sedmag"), seed=5002)
     assert _far_off(unchecked) > 50
     assert unchecked.metrics()["fixes_rejected"] == 0
 
@@ -218,3 +218,21 @@ def test_a_fix_on_an_arc_around_one_close_waypoint_is_not_counted():
                          seed=5005)
     assert _far_off(result) == 0
 
+
+
+def test_the_paper_rule_is_a_scenario_option_and_shows_in_the_metrics(tmp_path):
+    """``--fix-test none`` (LocalizationConfig.fix_test) counts every fix, as the paper
+    does; the metrics say so, and the default's metrics keep their keys."""
+    import json
+
+    from sedmag.cli import main
+
+    out = tmp_path / "m.json"
+    main(["run", "--sensors", "240", "--beacon-loss", "0.8", "--seed", "5002",
+          "--fix-test", "none", "--json", str(out)])
+    m = json.loads(out.read_text())
+    assert m["scenario"]["fix_test"] == "none" and m["fixes_rejected"] == 0
+    default = run_mission(LOSSY, get_planner("sedmag"), seed=5002).metrics()
+    assert "fix_test" not in default["scenario"] and default["fixes_rejected"] > 0
+    with pytest.raises(Exception, match="fix_test"):
+        LocalizationConfig(fix_test="strict")

@@ -129,6 +129,10 @@ _SCENARIO: dict[str, _Option] = {o.dest: o for o in (
     _Option(("--min-beacons",), "min_beacons", "Beacons a sensor needs before it localizes "
             "(3 or more).", type=int, default=3, show_default=True, axis=True,
             grid_help="Beacons a sensor needs before it localizes (repeatable; default 3)."),
+    _Option(("--fix-test",), "fix_test", "Which fixes count: 'consistency' (a fix must pass "
+            "the sensor's own consistency test) or 'none' (the paper's rule: any fix from "
+            "enough non-collinear beacons).", type=click.Choice(["consistency", "none"]),
+            default="consistency", show_default=True),
     _Option(("--oracle",), "oracle", "Also compute path_oracle_m, the reference path from "
             "the true positions (docs/bounds.md; seconds per mission).", flag=True),
     _Option(("-o", "--option"), "planner_options", "Planner option, e.g. -o "

@@ -223,7 +223,7 @@ def _real_world_setup(rw: dict[str, Any], deployment: str | None, region: _Verti
 @scenario_options("deployment", "layout", "region_size", "region_text", "sigma_db",
                   "altitude_m", "radio_preset", "tx_power_dbm", "sensitivity_dbm",
                   "exponent", "speed_mps", "gnss_sigma_m", "channel", "a2g_environment",
-                  "reception", "min_beacons", "planner_options", "oracle")
+                  "reception", "min_beacons", "fix_test", "planner_options", "oracle")
 @fault_options
 @click.option("--json", "json_path", type=click.Path(), default=None,
               help="Write the metrics JSON here.")
@@ -240,7 +240,7 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
         altitude_m: float, radio_preset: str, tx_power_dbm: float | None,
         sensitivity_dbm: float | None, exponent: float | None, speed_mps: float,
         gnss_sigma_m: float, channel: str, a2g_environment: str,
-        reception: str, min_beacons: int,
+        reception: str, min_beacons: int, fix_test: str,
         planner_options: tuple[str, ...], oracle: bool,
         json_path: str | None, trace_path: str | None, plot_path: str | None,
         quiet: bool, beacon_loss: float, dead_sensors: float, drone_failure: tuple[str, ...],
@@ -301,7 +301,8 @@ def run(planner_name: str, sensors: int, density: float | None, drones: int, see
                           energy_model=real_world["energy_model"],
                           beacon_hover_s=real_world["beacon_hover_s"],
                           rotary_wing=RotaryWing(accel_mps2=real_world["accel_mps2"])),
-        localization=LocalizationConfig(min_beacons=min_beacons), origin=origin,
+        localization=LocalizationConfig(min_beacons=min_beacons, fix_test=fix_test),
+        origin=origin,
         fence_margin_m=_fence_margin(real_world, origin), oracle=oracle, **faults)
     if not quiet and _stderr_is_terminal():  # as the progress bar: stderr's one-line
         compiling_note()                      # contract for scripts stays whole

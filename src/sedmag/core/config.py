@@ -423,6 +423,10 @@ class DroneConfig:
         return self.beacon_airtime_s if self.beacon_hover_s is None else self.beacon_hover_s
 
 
+#: Which fixes count (LocalizationConfig.fix_test).
+FIX_TESTS = ("consistency", "none")
+
+
 @dataclass(frozen=True)
 class LocalizationConfig:
     """When a sensor may localize and how it solves.
@@ -435,16 +439,24 @@ class LocalizationConfig:
         best-fit line through them is below this, m. Waypoints closer than this to each
         other count as one waypoint.
     solver_iterations : Levenberg-Marquardt iterations after the linear start.
+    fix_test : which fixes count. ``"consistency"`` (the default): only a fix that passes
+        the sensor's own consistency test (:mod:`sedmag.physics.consistency`; a failed
+        one leaves the sensor unlocalized, listening, so planners revisit it).
+        ``"none"``: the paper's rule, every fix from enough non-collinear beacons counts
+        (for comparisons with the paper's numbers; sensors may then count while metres
+        off, docs/faults.md).
     """
 
     min_beacons: int = 3
     collinearity_tol_m: float = 0.05
     solver_iterations: int = 20
+    fix_test: str = "consistency"
 
     limits: ClassVar[dict[str, Limit]] = {
         "min_beacons": Interval(3, 1000),
         "collinearity_tol_m": Interval(0, 100, closed="right", unit="m"),
         "solver_iterations": Interval(1, 1000),
+        "fix_test": OneOf(FIX_TESTS),
     }
 
     def __post_init__(self) -> None:

@@ -166,6 +166,9 @@ def _scenario_summary(scenario: Scenario, deployment: Deployment) -> dict[str, A
         "beacon_hover_s": scenario.drone.hover_s,
         "gnss_sigma_m": scenario.drone.gnss_sigma_m,
         **({} if scenario.origin is None else {"origin": list(scenario.origin)}),
+        # only when not the default, so metrics of default missions keep their keys
+        **({} if scenario.localization.fix_test == "consistency"
+           else {"fix_test": scenario.localization.fix_test}),
     }
 
 

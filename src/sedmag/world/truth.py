@@ -70,10 +70,6 @@ class World:
         reference the tests compare it with (the same results, bit for bit).
     """
 
-    #: Whether a fix must pass the sensor's consistency test to count (False: every fix
-    #: of enough non-collinear beacons counts, as before issue 25; for comparisons).
-    check_fixes: bool = True
-
     def __init__(self, deployment: Deployment, scenario: Scenario,
                  rng: np.random.Generator, faults: FaultState | None = None, *,
                  compiled: bool = True) -> None:
@@ -117,6 +113,9 @@ class World:
         self._kernel_flags = np.array([scenario.radio.two_slope,
                                        scenario.radio.reception == "disk",
                                        loc.min_beacons], dtype=np.int64)
+        # whether a fix must pass the sensor's consistency test to count
+        # (LocalizationConfig.fix_test; "none": every fix of enough beacons counts)
+        self._check_fixes = scenario.localization.fix_test == "consistency"
         self.fixes_rejected = 0  # fixes that failed it
         self.rejected = np.zeros(n, dtype=bool)  # sensors with at least one such fix
         self._fix_var = np.zeros(n)  # predicted error variance of each accepted fix, m^2
@@ -317,8 +316,8 @@ class World:
         """Localize ``ready``, the hearers of a beacon that passed the ready test (of
         either path), and return those localized: the one place where a further
         acceptance test of a ready sensor belongs: the sensor's consistency test
-        (:meth:`_accept_consistent`) unless :attr:`check_fixes` is off."""
-        if ready.size and self.check_fixes:
+        (:meth:`_accept_consistent`) unless ``LocalizationConfig.fix_test`` is "none"."""
+        if ready.size and self._check_fixes:
             ready = self._accept_consistent(ready)
         self.localized[ready] = True
         self.localized_count += int(ready.size)
