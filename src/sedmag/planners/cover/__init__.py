@@ -18,7 +18,9 @@
 5. **Repair**: sensors unlocalized, with a bound (from the beacons they hold, at their
    estimate) above ``repair_factor * crlb_target_m``, or whose estimate contradicts
    their neighbour table, get a new multicover of radius ``repair_radius_m`` on the map
-   re-relaxed over the good estimates, flown the same way; ``repair_rounds`` rounds.
+   re-relaxed over the good estimates (and the fixes cover solves from the beacon lists
+   of unlocalized sensors whose own consistency test rejected theirs), flown the same
+   way; ``repair_rounds`` rounds.
 6. **WSA fallback**: SEDMAG's final sweep (:meth:`SensorVisits.final_sweep`) for any
    sensor still unlocalized, so a connected field ends 100 % localized.
 

@@ -13,6 +13,7 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from sedmag.physics.bounds import position_crlb_ragged
+from sedmag.physics.localization import can_localize_ragged, trilaterate_ragged
 from sedmag.planners.base import first_contact
 from sedmag.planners.cover.mapping import (
     apply_similarity,
@@ -303,7 +304,9 @@ class CoverDrone(SensorVisits):
         x[good] = self.est[mine][good]
         weak = ok & bad & agree  # a bound above target: its own estimate is right enough
         x[weak] = self.est[mine][weak]
-        x = stress_refine(sub, x, pinned=good | weak, iterations=o.map_iterations)
+        fixed, own = yield from self._own_fixes(~ok & scope)
+        x[fixed] = own[fixed]
+        x = stress_refine(sub, x, pinned=good | weak | fixed, iterations=o.map_iterations)
         lost = bad & ~weak  # unlocalized, or an estimate its neighbours contradict
         margins = self._margins(sub, x, good)
         extra = [self._rings(ok & ~agree, good)]
@@ -319,6 +322,39 @@ class CoverDrone(SensorVisits):
             return None
         yield from self._fly(route, key)
         return x
+
+    def _own_fixes(self, lost: np.ndarray) -> Generator[
+            Action, Observation, tuple[np.ndarray, np.ndarray]]:
+        """Which of the unlocalized sensors ``lost`` (``mine`` order) hold enough beacons
+        for a fix, and the fixes (``mine`` order, NaN elsewhere), solved here from their
+        beacon lists.
+        A sensor whose own consistency test rejected its fix (ambiguous, imprecise) is
+        still far better placed by it than by the map (seen: map errors of 10-28 m where
+        the map's anchors are far), so the repair's beacons go where they reach it."""
+        out = np.zeros(self.mine.size, dtype=bool)
+        own = np.full((self.mine.size, 2), np.nan)
+        idx = self.mine[lost]
+        if idx.size == 0:
+            return out, own
+        lists = yield from self._beacon_lists(idx)
+        counts = np.asarray([b.shape[0] for b in lists.beacons], dtype=np.int64)
+        if counts.sum() == 0:
+            return out, own
+        offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+        rows = np.concatenate([b for b in lists.beacons])
+        loc = self.drone.brief.localization
+        can = can_localize_ragged(offsets, rows[:, :2], loc.min_beacons,
+                                  loc.collinearity_tol_m)
+        if not can.any():
+            return out, own
+        slant = np.hypot(rows[:, 2], self.drone.altitude_m)
+        fix = trilaterate_ragged(offsets, rows[:, :2], slant, self.drone.altitude_m,
+                                 iterations=loc.solver_iterations)
+        can &= np.isfinite(fix[:, 0])
+        k = np.flatnonzero(lost)[can]
+        own[k] = fix[can]
+        out[k] = True
+        return out, own
 
     def _rings(self, wrong: np.ndarray, good: np.ndarray) -> np.ndarray:
         """Points for sensors whose estimate contradicts their neighbour table (``wrong``,
