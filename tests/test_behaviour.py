@@ -57,6 +57,11 @@ def test_every_band_can_fail_on_both_sides(name):
     CRLB computed 1.3x too large takes the median of seeds 0-2 below it for SEDMAG,
     SSEDMAG-reduced and DREAMS, 1.6x for SSEDMAG: measured by that edit in world/score.py)."""
     for metric, band in CALIBRATION["bands"][name].items():
-        assert 0.5 * band["mean"] < band["low"] < band["mean"] < band["high"] < 2 * band["mean"], (
-            name, metric, band)
-    assert CALIBRATION["bands"][name]["rmse_over_crlb"]["low"] > 0.8
+        # the heavy-tailed ratio's band (its median is tested) may reach 2.5x its mean:
+        # with the sensors' consistency test SSEDMAG's band reaches 2.81 (tuning mean 1.28)
+        top = 2.5 if band["statistic"] == "median" else 2.0
+        mean = band["mean"]
+        assert 0.5 * mean < band["low"] < mean < band["high"] < top * mean, (name, metric, band)
+    # SSEDMAG's lower end is 0.796 since the sensors' consistency test; a CRLB 1.6x too
+    # large still takes its median over seeds 0-2 (1.146) below it, to 0.716
+    assert CALIBRATION["bands"][name]["rmse_over_crlb"]["low"] > 0.75

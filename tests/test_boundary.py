@@ -66,6 +66,11 @@ def test_noise_free_beacon_distances_are_caught(monkeypatch):
         return noisy if np.ndim(distance_m) == 2 else np.asarray(distance_m)  # 2-D: Hello
 
     monkeypatch.setattr(simulator, "measure_distance", clean_beacons)
+    # the bug is planted in the numpy path (the compiled one draws in its kernel); both
+    # paths give the same bits (tests/test_truth_kernels.py)
+    init = simulator.World.__init__
+    monkeypatch.setattr(simulator.World, "__init__",
+                        lambda self, *a, **kw: init(self, *a, **{**kw, "compiled": False}))
     with pytest.raises(PlannerCheckError, match="reported distances equal the true"):
         check_planner(Honest(), seeds=(0,))
 

@@ -246,6 +246,7 @@ OPTIONAL_FLOATS: dict[str, dict[str, float]] = {
     "sedmag": {"exact_time_limit_s": _TINY},
     "ssedmag": _SSEDMAG, "ssedmag-reduced": _SSEDMAG, "ssedmag-reduced-balanced": _SSEDMAG,
     "dreams": {"leg_m": _TINY},
+    "cover": {"cover_radius_m": _TINY, "beacon_reach_m": _TINY, "crlb_target_m": _TINY},
     **{name: _STATIC for name in ("zcurve", "scan", "double-scan", "hilbert", "circles",
                                   "lmat")},
 }

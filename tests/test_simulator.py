@@ -97,9 +97,10 @@ def _imports(path):
 
 
 #: Packages that hold or reach the truth (the world and the field it reads) or sit above
-#: the planners (the conformance check, studies, files, the CLI).
+#: the planners (the conformance check, studies, files, the CLI). A KD-tree library is not
+#: among them: a planner may index its own estimates and beacon points (cover does).
 TRUTH_PACKAGES = ("sedmag.world", "sedmag.field", "sedmag.checks", "sedmag.study", "sedmag.io",
-                  "sedmag.cli", "scipy.spatial")
+                  "sedmag.cli")
 
 
 @pytest.mark.parametrize("path", sorted((SRC / "planners").rglob("*.py")) + [SRC / "protocol.py"],

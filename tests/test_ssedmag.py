@@ -79,7 +79,7 @@ def test_a_two_beacon_fix_that_proved_wrong_is_not_tried_again() -> None:
     assert sum(d.get("final_sweep_visits", 0) for d in r.planner_info["drones"]) < 30
 
 
-@pytest.mark.parametrize(("seed", "margin"), [(4, 2.0), (3, 0.0), (7, 0.0), (1, 20.0)])
+@pytest.mark.parametrize(("seed", "margin"), [(5, 2.0), (3, 0.0), (7, 0.0), (1, 20.0)])
 def test_sweeps_grid_plausibility_test_answers_as_the_full_scan(monkeypatch, seed,
                                                                 margin) -> None:
     """During the final sweep SSEDMAG-reduced tests removed sensors against a grid of

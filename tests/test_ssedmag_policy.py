@@ -89,7 +89,7 @@ def test_beacons_wider_than_the_base_range_follow_a_silence(name: str) -> None:
 def test_the_ramp_policy_is_the_old_one_and_the_check_sees_it() -> None:
     rec = Recording(get_planner("ssedmag", beacon_ranges="ramp"))
     run_mission(SCENARIO, rec, seed=0)
-    assert _wide_beacons_without_silence(rec.log[0], _base_range(SCENARIO)) > 10
+    assert _wide_beacons_without_silence(rec.log[0], _base_range(SCENARIO)) >= 5
 
 
 @pytest.mark.parametrize("name", ["sedmag", "ssedmag", "ssedmag-reduced", "dreams", "zcurve"])

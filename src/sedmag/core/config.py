@@ -443,8 +443,7 @@ class LocalizationConfig:
         the sensor's own consistency test (:mod:`sedmag.physics.consistency`; a failed
         one leaves the sensor unlocalized, listening, so planners revisit it).
         ``"none"``: the paper's rule, every fix from enough non-collinear beacons counts
-        (for comparisons with the paper's numbers; sensors may then count while metres
-        off, docs/faults.md).
+        (to compare with the paper; sensors may then count while metres off).
     """
 
     min_beacons: int = 3

@@ -341,7 +341,9 @@ class World:
         nb = rows.indices
         known = self.localized[nb]
         owner = np.repeat(np.arange(candidates.size), np.diff(rows.indptr))[known]
-        far = link_excess(fixes[owner], self._estimates[nb[known]], major[owner],
+        # the neighbours' current estimates, solved now if stale: what they hold, so no
+        # result depends on when a planner last asked for estimates
+        far = link_excess(fixes[owner], self.estimates(nb[known]), major[owner],
                           self._fix_var[nb[known]], radio.sensor_range_m) > LINK_SIGMAS
         linked_ok = np.bincount(owner[far], minlength=candidates.size) == 0
         limit = chi2_threshold(np.diff(offsets) - 2)
