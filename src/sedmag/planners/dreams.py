@@ -49,7 +49,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import minimum_spanning_tree
 
 from sedmag.core.validation import Interval, Limit, check_fields
-from sedmag.planners.visits import SensorVisits
+from sedmag.planners.visits import FINAL_SWEEP_LIMITS, SensorVisits
 from sedmag.planners.wsa import wsa_search
 from sedmag.protocol import Action, BeaconHeard, MissionBrief, Observation, PlanGenerator
 
@@ -123,9 +123,7 @@ class DreamsPlanner:
     limits: ClassVar[dict[str, Limit]] = {
         "leg_m": Interval(0, 10_000, closed="right", unit="m"),
         "max_legs": Interval(0, 1_000_000),
-        "reuse_tol_m": Interval(0, 100, unit="m"),
-        "sweep_rounds": Interval(0, 1000),
-        "sweep_radius_m": Interval(0, 100, closed="right", unit="m"),
+        **FINAL_SWEEP_LIMITS,
     }
 
     def __post_init__(self) -> None:

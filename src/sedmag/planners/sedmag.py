@@ -28,7 +28,7 @@ import numpy as np
 
 from sedmag.core.validation import Interval, Limit, OneOf, check_fields
 from sedmag.planners.base import first_contact
-from sedmag.planners.visits import SensorVisits
+from sedmag.planners.visits import FINAL_SWEEP_LIMITS, SensorVisits
 from sedmag.planners.wsa import wsa_search
 from sedmag.planning.ordering import METHODS, visiting_order
 from sedmag.protocol import MissionBrief, PlanGenerator
@@ -71,9 +71,7 @@ class SedmagPlanner:
         "order_method": OneOf(METHODS),
         "exact_max_expansions": Interval(1, 10**9),
         "exact_time_limit_s": Interval(0, 86_400, closed="right", unit="s"),
-        "reuse_tol_m": Interval(0, 100, unit="m"),
-        "sweep_rounds": Interval(0, 1000),
-        "sweep_radius_m": Interval(0, 100, closed="right", unit="m"),
+        **FINAL_SWEEP_LIMITS,
     }
 
     def __post_init__(self) -> None:

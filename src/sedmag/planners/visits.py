@@ -15,6 +15,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from sedmag.core.validation import Interval, Limit
 from sedmag.planners.base import DroneControl
 from sedmag.planners.sectors import (
     Balancer,
@@ -37,6 +38,16 @@ from sedmag.protocol import (
 )
 
 __all__ = ["SensorVisits", "VisitOptions"]
+
+
+#: Limits of the final-sweep options every planner that ends with
+#: :meth:`SensorVisits.final_sweep` declares (``reuse_tol_m``, ``sweep_rounds``,
+#: ``sweep_radius_m``): one definition for sedmag, dreams and cover.
+FINAL_SWEEP_LIMITS: dict[str, Limit] = {
+    "reuse_tol_m": Interval(0, 100, unit="m"),
+    "sweep_rounds": Interval(0, 1000),
+    "sweep_radius_m": Interval(0, 100, closed="right", unit="m"),
+}
 
 
 class VisitOptions(Protocol):

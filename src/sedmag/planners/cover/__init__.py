@@ -37,6 +37,7 @@ import numpy as np
 
 from sedmag.core.validation import Interval, Limit, check_fields
 from sedmag.planners.cover.run import CoverDrone
+from sedmag.planners.visits import FINAL_SWEEP_LIMITS
 from sedmag.protocol import MissionBrief, PlanGenerator
 
 __all__ = ["CoverPlanner"]
@@ -111,9 +112,7 @@ class CoverPlanner:
         "repair_radius_m": Interval(0, 1e4, closed="right", unit="m"),
         "repair_factor": Interval(0, 100, closed="right"),
         "consistency_m": Interval(0, 1e4, unit="m"),
-        "reuse_tol_m": Interval(0, 100, unit="m"),
-        "sweep_rounds": Interval(0, 1000),
-        "sweep_radius_m": Interval(0, 100, closed="right", unit="m"),
+        **FINAL_SWEEP_LIMITS,
     }
 
     def __post_init__(self) -> None:
