@@ -110,6 +110,18 @@ def test_a_drone_whose_root_search_failed_finds_a_new_anchor():
     assert m["faults"]["sensors_remaining"] == 0
 
 
+def test_a_failed_reanchor_is_retried_until_a_fix_passes_the_sensors_test():
+    """Seed 4009 at P = 0.8: SEDMAG's three root searches and its first fresh search
+    leave their sensors with too few, badly placed receptions for a fix that passes the
+    sensor's consistency test, so no position is believed; the final sweep searches
+    afresh again (``REANCHOR_ATTEMPTS``) instead of ending with 0 of 240 localized."""
+    scenario = Scenario(sensors=240, region=((0, 0), (100, 0), (100, 100), (0, 100)),
+                        beacon_loss=0.8)
+    m = _metrics(scenario, "sedmag", 4009)
+    assert m["localized_ratio"] == 1.0
+    assert m["max_error_m"] < scenario.radio.sensor_range_m / 2
+
+
 def test_beacon_loss_raises_zcurves_failure_ratio():
     seeds = range(3)
     clean = [_metrics(FIELD, "zcurve", s)["failure_ratio"] for s in seeds]

@@ -40,6 +40,13 @@ from sedmag.protocol import (
 __all__ = ["SensorVisits", "VisitOptions"]
 
 
+#: Fresh WSA searches a final-sweep round makes when the drone believes no position of
+#: its sensors, until one localizes its sensor: a search whose few replies (lost
+#: beacons) give a fix that fails the sensor's consistency test is retried, its
+#: receptions adding to the sensor's, instead of ending the mission with nothing
+#: localized (seed 4009 at beacon loss 0.8: sedmag localized 0 of 240 after one try).
+REANCHOR_ATTEMPTS = 8
+
 #: Limits of the final-sweep options every planner that ends with
 #: :meth:`SensorVisits.final_sweep` declares (``reuse_tol_m``, ``sweep_rounds``,
 #: ``sweep_radius_m``): one definition for sedmag, dreams and cover.
@@ -190,8 +197,9 @@ class SensorVisits:
                 break
             previous = state
             yield from self._learn_neighbours(left)
-            if np.isnan(self.belief[everyone, 0]).all():
-                yield from self._reanchor(left)
+            for _ in range(REANCHOR_ATTEMPTS if np.isnan(self.belief[everyone, 0]).all() else 0):
+                if (yield from self._reanchor(left)):
+                    break
             for target in self._nearest_first(left):
                 visits += 1
                 if triangled[target]:
