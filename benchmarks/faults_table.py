@@ -15,7 +15,8 @@ with ``--unchecked`` the same missions without the sensors' consistency test of 
 fixes (:mod:`sedmag.physics.consistency`), as before it: the table of docs/faults.md's
 "No silently wrong sensor". Every table has the largest location error of a localized
 sensor over the runs, the runs with a localized sensor more than half the radio range
-off, and the mean number of fixes the sensors rejected.
+off, and the mean number of fixes the sensors rejected. ``--compare BEFORE AFTER``
+prints the before/after table of docs/faults.md from the two tables' files.
 
 Single-drone rows leave out SSEDMAG-reduced-balanced: with one drone it is
 SSEDMAG-reduced (the same missions). The drone-failure rows fly 6 drones (the paper's
@@ -133,6 +134,35 @@ def table(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _parse(text: str) -> dict[tuple[str, str, str], dict[str, str]]:
+    """The rows of a :func:`table`, by (fault, level, planner)."""
+    lines = [line for line in text.splitlines() if line.startswith("|")]
+    head = [c.strip() for c in lines[0].strip("|").split("|")]
+    out = {}
+    for line in lines[2:]:
+        cells = dict(zip(head, (c.strip() for c in line.strip("|").split("|")), strict=True))
+        out[(cells["fault"], cells["level"], cells["planner"])] = cells
+    return out
+
+
+def compare(before: str, after: str) -> str:
+    """The before/after table of docs/faults.md from two :func:`table` texts of the same
+    grid: without the sensors' test (``--unchecked``) and with it."""
+    old, new = _parse(before), _parse(after)
+    lines = ["| fault | level | planner | failure (%) before | after | change (points) | "
+             "max error (m) before | after | runs off > r/2 before | after | "
+             "beacons before | after |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for key, a in new.items():
+        b = old[key]
+        change = float(a["failure (%)"]) - float(b["failure (%)"])
+        lines.append(f"| {' | '.join(key)} | {b['failure (%)']} | {a['failure (%)']} | "
+                     f"{change:+.2f} | {b['max error (m)']} | {a['max error (m)']} | "
+                     f"{b['runs off > r/2']} | {a['runs off > r/2']} | "
+                     f"{b['beacons sent']} | {a['beacons sent']} |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=20)
@@ -142,7 +172,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--grid", choices=sorted(GRIDS), default="faults")
     parser.add_argument("--unchecked", action="store_true",
                         help="fixes count without the sensors' consistency test")
+    parser.add_argument("--compare", nargs=2, type=Path, metavar=("BEFORE", "AFTER"),
+                        help="print the before/after table of two tables' files "
+                             "(--unchecked, then checked) instead of running missions")
     args = parser.parse_args(argv)
+    if args.compare is not None:
+        sys.stdout.write(compare(args.compare[0].read_text(), args.compare[1].read_text()))
+        return 0
     todo = tasks(range(args.first_seed, args.first_seed + args.seeds), args.grid,
                  unchecked=args.unchecked)
     with ProcessPoolExecutor(max_workers=args.workers) as pool:

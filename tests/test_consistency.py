@@ -14,6 +14,7 @@ from sedmag import Scenario, get_planner, run_mission
 from sedmag.core.config import LocalizationConfig, RadioConfig
 from sedmag.physics.consistency import (
     FALSE_ALARM,
+    MAX_SIGMA_FRACTION,
     beacon_variances,
     chi2_threshold,
     fix_statistics,
@@ -50,6 +51,18 @@ def test_chi2_threshold_reference_values():
     assert chi2_threshold(np.array([1]), 0.05) == pytest.approx([3.841], abs=1e-3)
     assert chi2_threshold(np.array([0]))[0] == math.inf
     assert FALSE_ALARM == 1e-3
+
+
+def test_the_precision_limit_keeps_errors_beyond_half_the_range_at_the_false_alarm_rate():
+    """r / 7.43 (FALSE_ALARM 1e-3): a circular Gaussian error of that sigma per axis is
+    beyond half the range once in a thousand draws (the Rayleigh tail; an ellipse whose
+    major semi-axis is that sigma is inside it), where three sigmas (r / 6) let 1.1 %."""
+    assert MAX_SIGMA_FRACTION == pytest.approx(1 / 7.4338, rel=1e-4)
+    e = np.random.default_rng(7).normal(0.0, MAX_SIGMA_FRACTION, (2_000_000, 2))
+    beyond = float(np.mean(np.hypot(*e.T) > 0.5))
+    assert beyond == pytest.approx(FALSE_ALARM, abs=1e-4)  # sd of the estimate: 2.2e-5
+    wide = np.random.default_rng(8).normal(0.0, 1 / 6, (200_000, 2))
+    assert float(np.mean(np.hypot(*wide.T) > 0.5)) == pytest.approx(math.exp(-4.5), abs=1e-3)
 
 
 def test_fix_statistics_reference_values():
@@ -134,6 +147,30 @@ def test_the_mirror_fit_finds_the_other_side_of_a_line_of_waypoints():
     alt, alt_stat = mirror_fit(offsets, NEAR_LINE, s, var, fix, 1.0, 5 * np.sqrt(major))
     assert alt[0] == pytest.approx([100.26, 38.38], abs=0.05)  # ... but ambiguous
     assert stat[0] < alt_stat[0] < stat[0] + chi2_threshold(np.array([1]))[0]
+
+
+# an SSEDMAG sensor of seed 4000 at beacon loss 0.5, its fix 0.69 m off: two beacons
+# within 3.3 m make the predicted error 0.33 m, but its basin is wider than that
+CLOSE = np.array([[40.05, 73.88], [40.05, 73.88], [34.33, 68.07], [31.36, 76.24],
+                  [35.35, 82.23], [32.36, 83.93], [42.47, 84.43], [44.17, 83.13],
+                  [45.28, 82.16], [44.66, 84.94], [40.34, 88.03], [25.39, 94.93],
+                  [44.41, 94.43]])
+CLOSE_SLANT = np.array([9.309, 9.793, 14.9, 7.16, 1.821, 3.263, 8.893, 12.056, 11.255,
+                        10.25, 8.122, 15.33, 15.948])
+
+
+def test_a_point_up_the_slope_of_the_fixs_own_basin_is_no_second_basin():
+    """Five predicted sigmas from this fix the cost rises by less than the 1-dof
+    quantile along the way to a constrained refit (the basin is wider than the close
+    beacons' information says), with no ridge between: the same basin, not counted."""
+    offsets = ragged_offsets(np.array([13]))
+    var = beacon_variances(CLOSE_SLANT, RADIO, 0.0)
+    fix = trilaterate_ragged(offsets, CLOSE, CLOSE_SLANT, 1.0, iterations=20)
+    assert fix[0] == pytest.approx([34.084, 81.683], abs=0.01)
+    stat, major = fix_statistics(offsets, CLOSE, CLOSE_SLANT, var, fix, 1.0)
+    assert math.sqrt(major[0]) == pytest.approx(0.33, abs=0.01)
+    _, alt_stat = mirror_fit(offsets, CLOSE, CLOSE_SLANT, var, fix, 1.0, 5 * np.sqrt(major))
+    assert alt_stat[0] > stat[0] + chi2_threshold(np.array([1]))[0]
 
 
 @settings(max_examples=50, deadline=None)

@@ -66,11 +66,15 @@ def test_repair_keeps_a_weak_cover_accurate() -> None:
     weak = dict(k=1, spread=0.0, leg_spacing_m=6.0)
     scenario = Scenario(sensors=80, region=SQUARE_60, beacon_loss=0.3)
     m = run_mission(scenario, get_planner("cover", **weak), seed=0).metrics()
+    bare = run_mission(scenario, get_planner("cover", **weak, repair_rounds=0),
+                       seed=0).metrics()
     info = m["planner_info"]
     assert info["repair_sensors"] > 0
-    assert info["unlocalized_before_wsa"] == 0
+    # without repair 8 sensors are left to WSA and the RMSE is 0.494 m; with it 1 and
+    # 0.306 m (since the precision limit of the sensors' test became r / 7.43)
+    assert info["unlocalized_before_wsa"] <= 1 < bare["planner_info"]["unlocalized_before_wsa"]
     assert m["localized_ratio"] == 1.0
-    assert m["rmse_m"] < 0.5
+    assert m["rmse_m"] < 0.7 * bare["rmse_m"]
 
 
 def test_map_recovers_the_layout_from_link_lengths() -> None:

@@ -479,12 +479,13 @@ def test_several_failures_at_different_times_and_a_waiting_drone():
 
 def test_one_failure_given_as_a_list_is_the_single_failure_and_unchanged():
     """Single-failure missions are unchanged: the numbers of main (re-pinned when issue
-    25's consistency test of the sensors' fixes changed every mission's results)."""
+    25's consistency test of the sensors' fixes changed every mission's results, and
+    again when its precision limit became r / 7.43)."""
     one = Scenario(sensors=120, drones=4, drone_failure=(1, 40.0))
     assert Scenario(sensors=120, drones=4, drone_failure=[(1, 40.0)]) == one
-    want = {"ssedmag": (1672.770852611373, 493.5718240568368, 180),
-            "sedmag": (1786.8372152610823, 428.6425101040684, 249),
-            "ssedmag-reduced": (1247.903933565144, 294.7029665505217, 120)}
+    want = {"ssedmag": (1669.4540646041778, 487.67922196387286, 171),
+            "sedmag": (1834.9349727251729, 452.1154514300851, 251),
+            "ssedmag-reduced": (1138.9565407334426, 320.7370085587846, 121)}
     for name, (length, latency, beacons) in want.items():
         m = run_mission(one, get_planner(name), seed=3).metrics()
         assert m["faults"]["drone_failure"] == [1, 40.0]

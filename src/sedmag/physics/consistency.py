@@ -30,7 +30,8 @@ distance ``d``. At its fix ``p`` the sensor computes
   :data:`AMBIGUITY_SIGMAS` predicted standard deviations from the fix (where the fix's
   own basin would cost 25 more). When the best of them passes the residual test and
   costs at most the 1-dof quantile of :data:`FALSE_ALARM` more than the fix (a
-  likelihood ratio the data cannot resolve), the test fails.
+  likelihood ratio the data cannot resolve), and the cost rises by :data:`RIDGE` between
+  the two (a separate basin, not a point up the slope of the fix's own), the test fails.
 * its **neighbour table**: a Hello link exists only between sensors within the radio
   range ``r`` of each other, so each neighbour that already holds a fix ``p_j`` must be
   within ``r`` of ``p``, up to :data:`LINK_SIGMAS` standard deviations of the two fixes'
@@ -52,20 +53,29 @@ from scipy.stats import chi2
 
 from sedmag.core.config import RadioConfig
 
-__all__ = ["AMBIGUITY_SIGMAS", "FALSE_ALARM", "LINK_SIGMAS", "MAX_SIGMA_FRACTION",
+__all__ = ["AMBIGUITY_SIGMAS", "FALSE_ALARM", "LINK_SIGMAS", "MAX_SIGMA_FRACTION", "RIDGE",
            "beacon_variances", "chi2_threshold", "fix_statistics", "link_excess",
            "log_range_sigma", "mirror_fit"]
 
 #: Chance that the residual test rejects a right fix (a chi-square quantile per test).
 FALSE_ALARM = 1e-3
 #: The largest predicted 1-sigma error (semi-axis) of an accepted fix, as a fraction of
-#: the sensor range (1/6: three sigmas are half the range).
-MAX_SIGMA_FRACTION = 1.0 / 6.0
+#: the sensor range: a fix's error is beyond half the range with probability at most
+#: FALSE_ALARM, ``exp(-(r/2)^2 / (2 sigma^2))`` for an error ellipse whose major semi-axis
+#: is ``sigma`` (the circular one of that semi-axis bounds it): ``sigma <= r / 7.43``.
+#: (Three sigmas, ``r / 6``, let 1.1 % of such fixes be more than ``r/2`` off: seen,
+#: 658 of 88,366 fixes accepted on the tuning grid, seeds 4000-4019.)
+MAX_SIGMA_FRACTION = 0.5 / math.sqrt(2.0 * math.log(1.0 / FALSE_ALARM))
 #: How far (predicted standard deviations) a second fit must be from the fix to be
 #: another basin rather than the fix's own.
 AMBIGUITY_SIGMAS = 5.0
 #: How many standard deviations beyond the radio range a linked neighbour's fix may be.
 LINK_SIGMAS = 3.0
+#: How far (in units of the normalized cost, a chi-square) the cost must rise between a
+#: fix and another fit for the two to be separate basins (:func:`mirror_fit`).
+RIDGE = 1.0
+#: Points sampled on the segment between them to find that rise.
+_RIDGE_SAMPLES = 16
 #: Points tried on the measured circle of a sensor's nearest waypoint (:func:`mirror_fit`).
 _RING = 12
 #: Floor of a log-range standard deviation (no shadowing: the solver's rounding).
@@ -215,6 +225,24 @@ def _refit_on_side(qx: float, qy: float, lx: float, ly: float, nx: float, ny: fl
 
 
 @numba.njit(cache=True, nogil=True)
+def _separated(px: float, py: float, qx: float, qy: float, fix_cost: float, cost: float,
+               wx: np.ndarray, wy: np.ndarray, log_s: np.ndarray, var: np.ndarray,
+               h2: float, sums: np.ndarray) -> bool:
+    """Whether the cost rises by :data:`RIDGE` above both ends somewhere on the segment
+    from the fix ``(px, py)`` to ``(qx, qy)``: a second basin, not a point up the slope
+    of the fix's own (beacons a metre from the sensor make the Fisher information at the
+    fix far sharper than the basin, so "many predicted deviations away" alone is no
+    second basin)."""
+    top = max(fix_cost, cost) + RIDGE
+    for t in range(1, _RIDGE_SAMPLES):
+        f = t / _RIDGE_SAMPLES
+        if _weighted_cost(px + f * (qx - px), py + f * (qy - py), wx, wy, log_s, var, h2,
+                          sums) > top:
+            return True
+    return False
+
+
+@numba.njit(cache=True, nogil=True)
 def _mirror_kernel(offsets: np.ndarray, wx_all: np.ndarray, wy_all: np.ndarray,
                    s_all: np.ndarray, var_all: np.ndarray, px: np.ndarray, py: np.ndarray,
                    away: np.ndarray, h2: float, nearest: int,
@@ -232,6 +260,7 @@ def _mirror_kernel(offsets: np.ndarray, wx_all: np.ndarray, wy_all: np.ndarray,
         s = s_all[lo:hi]
         log_s = np.log(np.maximum(s, 1e-6))
         order = np.argsort(s, kind="mergesort")
+        fix_cost = _weighted_cost(px[k], py[k], wx, wy, log_s, var, h2, sums)
         top = min(m, nearest)
         for u in range(top):
             for v in range(u + 1, top):
@@ -247,7 +276,8 @@ def _mirror_kernel(offsets: np.ndarray, wx_all: np.ndarray, wy_all: np.ndarray,
                 qx, qy, cost = _refit_on_side(px[k] - 2.0 * off * nx, py[k] - 2.0 * off * ny,
                                               wx[i], wy[i], nx, ny, wx, wy, log_s, var, h2,
                                               iterations, sums, trial)
-                if cost < stat[k] and math.hypot(qx - px[k], qy - py[k]) > away[k]:
+                if cost < stat[k] and math.hypot(qx - px[k], qy - py[k]) > away[k] and _separated(
+                        px[k], py[k], qx, qy, fix_cost, cost, wx, wy, log_s, var, h2, trial):
                     ax[k], ay[k], stat[k] = qx, qy, cost
         # points on the measured circle of the nearest waypoint, and where they lead:
         # a fit that far along an arc around one close waypoint is not pinned down
@@ -257,11 +287,13 @@ def _mirror_kernel(offsets: np.ndarray, wx_all: np.ndarray, wy_all: np.ndarray,
             angle = 2.0 * math.pi * q / _RING
             qx, qy = wx[c0] + radius * math.cos(angle), wy[c0] + radius * math.sin(angle)
             cost = _weighted_cost(qx, qy, wx, wy, log_s, var, h2, sums)
-            if cost < stat[k] and math.hypot(qx - px[k], qy - py[k]) > away[k]:
+            if cost < stat[k] and math.hypot(qx - px[k], qy - py[k]) > away[k] and _separated(
+                        px[k], py[k], qx, qy, fix_cost, cost, wx, wy, log_s, var, h2, trial):
                 ax[k], ay[k], stat[k] = qx, qy, cost
             qx, qy, cost = _refit_on_side(qx, qy, qx, qy - 1e9, 0.0, 1.0, wx, wy, log_s, var,
                                           h2, iterations, sums, trial)
-            if cost < stat[k] and math.hypot(qx - px[k], qy - py[k]) > away[k]:
+            if cost < stat[k] and math.hypot(qx - px[k], qy - py[k]) > away[k] and _separated(
+                        px[k], py[k], qx, qy, fix_cost, cost, wx, wy, log_s, var, h2, trial):
                 ax[k], ay[k], stat[k] = qx, qy, cost
     return ax, ay, stat
 
@@ -275,7 +307,8 @@ def mirror_fit(offsets: np.ndarray, waypoints: np.ndarray, slant_m: np.ndarray,
     Levenberg-Marquardt on the normalized residuals from the fix's mirror image across
     that line, never crossing it (the flip ambiguity of waypoints near a line); and
     each of ``_RING`` points on the measured circle around the nearest waypoint, and
-    the unconstrained fit from it (a fix free to slide along that circle). Returns
+    the unconstrained fit from it (a fix free to slide along that circle); of these,
+    only those behind a rise of :data:`RIDGE` on the segment from the fix. Returns
     the (S, 2) alternatives, m (NaN: none), and their statistics (as
     :func:`fix_statistics`'s first; ``inf``: none)."""
     offsets = np.ascontiguousarray(offsets, dtype=np.int64)
