@@ -243,14 +243,19 @@ def _fig12_table(data: Data) -> str:
                    "gain (%)", "wins", "verdict"], body))
 
 
+#: The Zcurve series of docs-one and docs-six: reception model x which fixes count.
+_ZCURVES = ("Zcurve", "Zcurve (disk)", "Zcurve (every fix)", "Zcurve (disk, every fix)")
+
+
 def _zcurve_table(data: Data) -> str:
     body = []
     for study in ("docs-one", "docs-six"):
-        for s in ("Zcurve", "Zcurve (disk)"):
+        for s in _ZCURVES:
             for d in _densities(data[study]):
                 g = _select(data[study], series=s, density_per_m2=d)
                 if g:
                     body.append([str(g[0]["drones"]), "disk" if "disk" in s else "measured",
+                                 "every" if "every fix" in s else "tested",
                                  str(g[0]["sensors"]), str(len(g)),
                                  _cell(g, "failure_ratio"), _cell(g, "beacon_points"),
                                  _cell(g, "beacons_per_sensor")])
@@ -258,8 +263,10 @@ def _zcurve_table(data: Data) -> str:
             f"`docs/results-data/`), held-out seeds {_seeds(data['docs-one'])}. "
             "`disk` reception: a sensor hears a beacon iff its true distance is within "
             "range (the paper's implicit model); `measured`: iff its shadowed RSS meets the "
-            "sensitivity (our default). " + _METHODS + "\n\n"
-            + _md(["drones", "reception", "sensors", "fields", "failure (%)",
+            "sensitivity (our default). `every` fix counts (the paper's rule, `fix_test = "
+            "\"none\"`) or only a `tested` one, which passed the sensor's consistency test "
+            "(our default; docs/faults.md). " + _METHODS + "\n\n"
+            + _md(["drones", "reception", "fixes", "sensors", "fields", "failure (%)",
                    "beacon points", "beacons/sensor"], body))
 
 
@@ -307,18 +314,21 @@ def _claims_table(data: Data) -> str:
     cfg = DroneConfig()
     speed = cfg.speed_mps
 
+    def zc_cause(rows: Rows) -> str:
+        every = _span(rows, "Zcurve (every fix)", "failure_ratio", 100)
+        paper = _span(rows, "Zcurve (disk, every fix)", "failure_ratio", 100)
+        return (f"the fixes that fail the sensors' consistency test count as failures here "
+                f"(docs/faults.md): when every fix of three beacons counts, as in the paper, "
+                f"the same curve leaves {every} %, and {paper} % with disk reception too "
+                f"(the paper's model; table in baselines.md)")
+
     def zc_one() -> str:
-        disk = _span(one, "Zcurve (disk)", "failure_ratio", 100)
-        return (f"part of it is reception: under disk reception (the paper's model) the same "
-                f"curve leaves {disk} % (under shadowing a sensor beyond the disk may still "
-                "hear; table in baselines.md); the rest is not explained by our runs")
+        return zc_cause(one)
 
     def zc_six() -> str:
-        disk = _span(six, "Zcurve (disk)", "failure_ratio", 100)
-        return (f"the per-sector curves are finer: {_span(six, 'Zcurve', 'beacon_points')} "
-                f"beacon points against {_span(one, 'Zcurve', 'beacon_points')} with one "
-                f"drone; with disk reception still {disk} %, so reception does not explain "
-                "it here")
+        return (zc_cause(six) + f"; the per-sector curves have "
+                f"{_span(six, 'Zcurve', 'beacon_points')} beacon points against "
+                f"{_span(one, 'Zcurve', 'beacon_points')} with one drone")
 
     def crlb() -> str:
         return ("the Cramer-Rao bound of each variant's own beacons is "

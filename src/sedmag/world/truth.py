@@ -117,7 +117,6 @@ class World:
         # (LocalizationConfig.fix_test; "none": every fix of enough beacons counts)
         self._check_fixes = scenario.localization.fix_test == "consistency"
         self.fixes_rejected = 0  # fixes that failed it
-        self.rejected = np.zeros(n, dtype=bool)  # sensors with at least one such fix
         self._fix_var = np.zeros(n)  # predicted error variance of each accepted fix, m^2
 
     def _measure_links(self) -> csr_matrix:
@@ -359,7 +358,6 @@ class World:
             ok[sub] = ~((alt_stat <= limit[sub])
                         & (alt_stat - stat[sub] <= chi2_threshold(np.ones(1))[0]))
         self.fixes_rejected += int((~ok).sum())
-        self.rejected[candidates[~ok]] = True
         good = candidates[ok]
         self._estimates[good] = fixes[ok]
         self._fix_var[good] = major[ok]
