@@ -197,9 +197,8 @@ class SensorVisits:
                 break
             previous = state
             yield from self._learn_neighbours(left)
-            for _ in range(REANCHOR_ATTEMPTS if np.isnan(self.belief[everyone, 0]).all() else 0):
-                if (yield from self._reanchor(left)):
-                    break
+            if np.isnan(self.belief[everyone, 0]).all():
+                yield from self._reanchor(left)
             for target in self._nearest_first(left):
                 visits += 1
                 if triangled[target]:
@@ -271,17 +270,21 @@ class SensorVisits:
     def _reanchor(self, left: np.ndarray) -> Generator[Action, Observation, bool]:
         """The drone believes no position of its sensors (its root's search failed, e.g.
         to lost beacons), so no search can start from a neighbour: beacon here at full
-        power and search the nearest unlocalized replier afresh with WSA."""
-        heard = yield from self.drone.beacon(self.drone.brief.max_range_m)
-        ok = np.isin(heard.sensors, left)
-        if not ok.any():
-            return False
-        k = int(np.argmin(np.where(ok, heard.ground_distances_m, np.inf)))
-        target = int(heard.sensors[k])
-        outcome = yield from wsa_search(self.drone, target, heard.position,
-                                        float(heard.ground_distances_m[k]), self.rng)
-        self._record(outcome, target)
-        return outcome.found
+        power and search the nearest unlocalized replier afresh with WSA, up to
+        :data:`REANCHOR_ATTEMPTS` times until one localizes its sensor."""
+        for _ in range(REANCHOR_ATTEMPTS):
+            heard = yield from self.drone.beacon(self.drone.brief.max_range_m)
+            ok = np.isin(heard.sensors, left)
+            if not ok.any():
+                continue
+            k = int(np.argmin(np.where(ok, heard.ground_distances_m, np.inf)))
+            target = int(heard.sensors[k])
+            outcome = yield from wsa_search(self.drone, target, heard.position,
+                                            float(heard.ground_distances_m[k]), self.rng)
+            self._record(outcome, target)
+            if outcome.found:
+                return True
+        return False
 
     def _nearest_first(self, sensors: np.ndarray) -> list[int]:
         """Sensors with a belief first, nearest to the drone first; the rest after."""

@@ -322,9 +322,6 @@ def _claims_table(data: Data) -> str:
                 f"the same curve leaves {every} %, and {paper} % with disk reception too "
                 f"(the paper's model; table in baselines.md)")
 
-    def zc_one() -> str:
-        return zc_cause(one)
-
     def zc_six() -> str:
         return (zc_cause(six) + f"; the per-sector curves have "
                 f"{_span(six, 'Zcurve', 'beacon_points')} beacon points against "
@@ -419,7 +416,8 @@ def _claims_table(data: Data) -> str:
                                  "tolerance": 0.0005}, zc_six),
         _claim("Zcurve's failure, one drone", "2.5-2.7 % (multi-drone)", "1 drone", one,
                ("Zcurve",), "failure_ratio", {"kind": "between", "low": 0.025,
-                                               "high": 0.027, "tolerance": 0.0005}, zc_one),
+                                               "high": 0.027, "tolerance": 0.0005},
+               lambda: zc_cause(one)),
         _claim("SEDMAG variants' RMSE under 0.3 m (Fig. 6)", "< 0.3 m", "6 drones", six,
                _DYNAMIC, "rmse_m", {"kind": "at_most", "value": 0.3}, crlb),
         _claim("Reduced receives 7.49-8.54 beacons per sensor (Fig. 7)", "7.49-8.54",

@@ -248,8 +248,8 @@ def build_scenario(options: Mapping[str, Any], *, where: str = "scenario") -> Sc
                               reception=str(options.get("reception", "measured"))),
             drone=DroneConfig(altitude_m=float(options.get("altitude", 1.0))),
             localization=LocalizationConfig(min_beacons=int(options.get("min_beacons", 3)),
-                                            fix_test=str(options.get("fix_test",
-                                                                     "consistency"))),
+                                            fix_test=str(options.get(
+                                                "fix_test", LocalizationConfig.fix_test))),
             beacon_loss=float(options.get("beacon_loss", 0.0)),
             dead_sensors=float(options.get("dead_sensors", 0.0)),
             drone_failure=failure,

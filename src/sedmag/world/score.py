@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 from scipy.sparse import csr_matrix
 
-from sedmag.core.config import DroneConfig, Scenario
+from sedmag.core.config import DroneConfig, LocalizationConfig, Scenario
 from sedmag.field.deployment import Deployment
 from sedmag.field.regions import vertices
 from sedmag.physics.energy import leg_lengths, paper_energy_j, rotary_wing_energy_j
@@ -167,7 +167,7 @@ def _scenario_summary(scenario: Scenario, deployment: Deployment) -> dict[str, A
         "gnss_sigma_m": scenario.drone.gnss_sigma_m,
         **({} if scenario.origin is None else {"origin": list(scenario.origin)}),
         # only when not the default, so metrics of default missions keep their keys
-        **({} if scenario.localization.fix_test == "consistency"
+        **({} if scenario.localization.fix_test == LocalizationConfig.fix_test
            else {"fix_test": scenario.localization.fix_test}),
     }
 
